@@ -1,0 +1,30 @@
+"""The ``bevtarget`` command line. Each area registers its commands explicitly."""
+
+from __future__ import annotations
+
+import typer
+
+from bevtarget.cli import status_cmd
+
+app = typer.Typer(
+    name="bevtarget",
+    help="Target setting for battery-electric vehicles: status simulation, architecture database, "
+    "targets and priorities, sensitivity, optimization, validation.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+
+@app.callback()
+def _root() -> None:
+    """bevtarget: run `bevtarget COMMAND --help` for each command."""
+
+
+for _module in (status_cmd,):
+    _module.register(app)
+
+
+def main() -> None:
+    app()

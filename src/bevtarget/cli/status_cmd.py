@@ -1,0 +1,67 @@
+"""``bevtarget status``: the full status of one vehicle."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from bevtarget.cli.common import console, print_json, user_errors
+from bevtarget.procedures.status import PROCEDURES, run_status
+
+
+def _fmt(v: float | None) -> str:
+    if v is None:
+        return "—"
+    a = abs(v)
+    if a >= 1000:
+        return f"{v:,.0f}"
+    if a >= 100:
+        return f"{v:.1f}"
+    if a >= 1:
+        return f"{v:.2f}"
+    return f"{v:.3f}" if a >= 1e-3 else f"{v:.2e}"
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("status")
+    @user_errors
+    def status(
+        vehicle: str = typer.Argument(..., help="Vehicle file (.yaml/.toml), shipped example (e.g. 'sedan'), architecture code or vehicle folder"),
+        tests: str = typer.Option("", "--tests", "-t", help=f"Comma-separated subset of: {', '.join(PROCEDURES)}"),
+        as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of the table"),
+        out: Path | None = typer.Option(None, "--out", help="Write figures (CSV, Excel), traces (CSV) and PNG plots here"),
+    ) -> None:
+        """Run the status (every test, or --tests) of VEHICLE and print it with units."""
+        from bevtarget.vehicle.load import load_vehicle
+
+        names = [t.strip() for t in tests.split(",") if t.strip()] or None
+        v = load_vehicle(vehicle)
+        t0 = time.perf_counter()
+        st = run_status(v, names)
+        elapsed = time.perf_counter() - t0
+        if out is not None:
+            from bevtarget.io.report import write_status
+
+            files = write_status(st, out)
+        if as_json:
+            d = st.to_json_dict()
+            d["elapsed_s"] = elapsed
+            print_json(d)
+            return
+        table = Table(title=f"Status of {st.vehicle_name}", show_lines=False)
+        table.add_column("Figure")
+        table.add_column("Value", justify="right")
+        table.add_column("Note", overflow="fold")
+        df = st.to_frame()
+        for _, row in df.iterrows():
+            table.add_row(row["label"], _fmt(row["value"]), row["note"])
+        console.print(table)
+        for k, v2 in st.info.items():
+            if k.endswith("limiter") or k.endswith("limited_by"):
+                console.print(f"{k}: {v2}")
+        console.print(f"[dim]{len(st.results)} procedures in {elapsed * 1000:.0f} ms[/]")
+        if out is not None:
+            console.print(f"wrote {len(files)} files to {out}")

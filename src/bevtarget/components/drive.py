@@ -1,0 +1,119 @@
+"""Electric drive unit of one axle: motor(s), inverter(s), transmission, tires.
+
+Per motor (n identical motors per axle, each with its own inverter and gear):
+
+    envelope  T_max(w) = min(T_peak, P_peak / w) x derate(T_winding) x fade(w)
+              capped by the transmission's input torque; zero above the speed limit
+    motoring  T_m = T_wheel / (n G eta) + T_drag          (T_wheel >= 0)
+    braking   T_m = T_wheel eta / (n G) + T_drag          (T_wheel < 0)
+    P_mech = T_m w,  P_elec = P_mech + loss(w, |T_m|)      (loss map, thesis §2.5.2)
+    P_dc   = P_elec / eta_inv  (motoring)  or  P_elec eta_inv  (generating)
+    transmission loss = n P_mech - F v_wheel ; slip loss = F (v_wheel - v)
+
+An axle above its speed limit is treated as decoupled (no torque, no loss).
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from bevtarget.components.maps import interp2
+from bevtarget.components.tire import slip_for_ratio
+from bevtarget.sim.layout import (
+    A_DEND,
+    A_DMIN,
+    A_DRIVE,
+    A_DSTART,
+    A_ETA,
+    A_GEAR,
+    A_NMOT,
+    A_PPK,
+    A_R,
+    A_REGEN,
+    A_TDRAG,
+    A_TMAXIN,
+    A_TPK,
+    A_WMAX,
+    GOV_V,
+)
+
+SPEED_FADE = 0.01  # torque fades to zero over the last 1 % below the speed limit
+
+
+@njit(cache=True)
+def speed_limit_rad_s(p, a):
+    """Motor speed limit of axle ``a`` (parameter base index), governor included."""
+    w = p[a + A_WMAX]
+    wg = p[GOV_V] / p[a + A_R] * p[a + A_GEAR]
+    return min(w, wg)
+
+
+@njit(cache=True)
+def torque_envelope(p, a, w, temp_c, regen):
+    """Max motor torque magnitude [N m] per motor at speed w [rad/s]."""
+    if p[a + A_DRIVE] < 0.5:
+        return 0.0
+    wl = speed_limit_rad_s(p, a)
+    if w >= wl:
+        return 0.0
+    t = p[a + A_TPK]
+    ww = max(w, 1e-6)
+    if t * ww > p[a + A_PPK]:
+        t = p[a + A_PPK] / ww
+    if temp_c > p[a + A_DSTART]:
+        x = min((temp_c - p[a + A_DSTART]) / (p[a + A_DEND] - p[a + A_DSTART]), 1.0)
+        t *= 1.0 - x * (1.0 - p[a + A_DMIN])
+    fade = (wl - w) / (SPEED_FADE * wl)
+    if fade < 1.0:
+        t *= fade
+    if regen:
+        t *= p[a + A_REGEN]
+    return min(t, p[a + A_TMAXIN])
+
+
+@njit(cache=True)
+def max_wheel_force(p, a, v, temp_c, regen):
+    """Max wheel force magnitude of the axle from its motors [N] at vehicle speed v."""
+    if p[a + A_DRIVE] < 0.5:
+        return 0.0
+    w = v / p[a + A_R] * p[a + A_GEAR]
+    t = torque_envelope(p, a, w, temp_c, regen)
+    n = p[a + A_NMOT]
+    if regen:
+        return max((t + p[a + A_TDRAG]) * n * p[a + A_GEAR] / (p[a + A_ETA] * p[a + A_R]), 0.0)
+    return max((t - p[a + A_TDRAG]) * n * p[a + A_GEAR] * p[a + A_ETA] / p[a + A_R], 0.0)
+
+
+@njit(cache=True)
+def operating_point(p, a, force_n, v_wheel, loss_x, loss_y, loss_z, inv_x, inv_y, inv_z, clamp):
+    """Motor torque (each), speed, shaft power, losses and DC power of the whole axle.
+
+    Returns (t_m, w_m, p_mech_axle, loss_mot_axle, loss_inv_axle, p_dc_axle).
+    """
+    if p[a + A_DRIVE] < 0.5:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    g = p[a + A_GEAR]
+    r = p[a + A_R]
+    n = p[a + A_NMOT]
+    eta = p[a + A_ETA]
+    w = v_wheel / r * g
+    if w >= speed_limit_rad_s(p, a) and abs(force_n) < 1e-9:
+        return 0.0, w, 0.0, 0.0, 0.0, 0.0  # decoupled
+    tw = force_n * r
+    if tw >= 0.0:
+        tm = tw / (n * g * eta) + p[a + A_TDRAG]
+    else:
+        tm = tw * eta / (n * g) + p[a + A_TDRAG]
+    pm = tm * w
+    lm = interp2(loss_x, loss_y, loss_z, w, abs(tm), clamp)
+    pe = pm + lm
+    ei = interp2(inv_x, inv_y, inv_z, w, abs(tm), clamp)
+    pdc = pe / ei if pe > 0.0 else pe * ei
+    return tm, w, n * pm, n * lm, n * (pdc - pe), n * pdc
+
+
+@njit(cache=True)
+def axle_slip(force_n, mu_fz, ratio_tab, slip_tab):
+    if mu_fz <= 0.0:
+        return 0.0
+    return slip_for_ratio(ratio_tab, slip_tab, force_n / mu_fz)

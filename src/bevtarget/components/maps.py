@@ -1,0 +1,261 @@
+"""The one interpolator type, and maps generated from a few datasheet numbers.
+
+Lookups clamp to the axis ends and count how often they had to (``clamp_count``);
+nothing is extrapolated. The compiled kernels call ``interp1``/``interp2``; Python code
+uses the same functions.
+
+Generated maps (sources and derivations in ``docs/MODEL.md`` §Maps):
+
+* motor loss over speed x torque: copper (~T^2), flux-weakening copper above base
+  speed, iron (~w^1.5) and mechanical (~w^2) losses, with fixed relative weights at
+  the base point and one scale factor set so that the map's best efficiency equals
+  the datasheet peak efficiency;
+* inverter efficiency over speed x torque: conduction (~I^2) + switching (~I) +
+  fixed losses, current taken proportional to torque, scaled to the peak efficiency;
+* cell OCV(SoC): a normalised NMC/graphite shape stretched to the cell's voltage
+  window; R0(SoC, T): datasheet resistance x SoC factor x Arrhenius temperature
+  factor; R1 = r1_fraction x R0; tau1 constant.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+from numba import njit
+
+from bevtarget.vehicle.schema import Cell, Inverter, Map1D, Map2D, Motor
+
+RPM_TO_RAD_S = 2.0 * math.pi / 60.0
+
+
+@njit(cache=True)
+def _locate(ax, q):
+    """Index i and weight w so that q ~ ax[i]*(1-w) + ax[i+1]*w; clamped flag."""
+    n = ax.shape[0]
+    if q <= ax[0]:
+        return 0, 0.0, q < ax[0]
+    if q >= ax[n - 1]:
+        return n - 2, 1.0, q > ax[n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if ax[mid] <= q:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (q - ax[lo]) / (ax[lo + 1] - ax[lo]), False
+
+
+@njit(cache=True)
+def interp1(x, y, q, clamp_count):
+    i, w, c = _locate(x, q)
+    if c:
+        clamp_count[0] += 1
+    return y[i] * (1.0 - w) + y[i + 1] * w
+
+
+@njit(cache=True)
+def interp2(x, y, z, qx, qy, clamp_count):
+    i, wx, cx = _locate(x, qx)
+    j, wy, cy = _locate(y, qy)
+    if cx or cy:
+        clamp_count[0] += 1
+    z00 = z[i, j]
+    z01 = z[i, j + 1]
+    z10 = z[i + 1, j]
+    z11 = z[i + 1, j + 1]
+    return (z00 * (1 - wy) + z01 * wy) * (1 - wx) + (z10 * (1 - wy) + z11 * wy) * wx
+
+
+class Interp1D:
+    """Python-side view of a Map1D with clamping counted."""
+
+    def __init__(self, m: Map1D):
+        self.map = m
+        self.x = np.asarray(m.x, float)
+        self.y = np.asarray(m.y, float)
+        self.clamp_count = np.zeros(1, np.int64)
+
+    def __call__(self, q: float) -> float:
+        return float(interp1(self.x, self.y, float(q), self.clamp_count))
+
+
+# ----------------------------------------------------------------------------- motor
+# Loss model, normalised by peak power P and base speed w_b (t = T/T_peak, w = omega/w_b):
+#   loss/P = c_cu t^2                         copper (phase current ~ torque)
+#          + c_fe w^1.5 (w <= 1), c_fe w (w > 1)   iron; flux weakening lowers the flux
+#          + c_m w^2 / 5                      bearings and windage
+#          + k_fw c_cu (1 - 1/w)^2 (w > 1)    d-axis (field-weakening) current
+# c_fe + c_m/5 is the no-load loss at base speed (Motor.no_load_loss_fraction, default
+# 0.4 % of peak power: engineering estimate for PMSM traction motors, whose spin losses
+# are a few hundred W to ~1 kW at base speed); c_m = c_fe/4; k_fw = 0.15. c_cu is then
+# the one unknown, set by bisection so that the best efficiency over the envelope equals
+# Motor.peak_efficiency.
+K_FIELD_WEAKENING = 0.15
+
+
+def _motor_shape(t: np.ndarray, w: np.ndarray, c_cu: float, no_load: float) -> np.ndarray:
+    c_fe = no_load / (1.0 + 1.0 / 20.0)
+    c_m = c_fe / 4.0
+    iron = np.where(w <= 1.0, c_fe * w**1.5, c_fe * w)
+    fw = np.where(w > 1.0, (1.0 - 1.0 / np.maximum(w, 1e-9)) ** 2, 0.0)
+    return c_cu * t**2 + iron + c_m * w**2 / 5.0 + K_FIELD_WEAKENING * c_cu * fw
+
+
+def motor_envelope_torque(motor: Motor, speed_rad_s: np.ndarray) -> np.ndarray:
+    w = np.maximum(speed_rad_s, 1e-9)
+    return np.minimum(motor.peak_torque_nm, motor.peak_power_w / w)
+
+
+@functools.lru_cache(maxsize=256)
+def _motor_loss_map_cached(key: str) -> Map2D:
+    motor = Motor.model_validate_json(key)
+    wmax = motor.max_speed_rpm * RPM_TO_RAD_S
+    wb = motor.peak_power_w / motor.peak_torque_nm
+    speeds = np.unique(np.concatenate([np.linspace(0, wmax, 33), [wb]]))
+    torques = np.linspace(0, motor.peak_torque_nm, 26)
+    W, T = np.meshgrid(speeds, torques, indexing="ij")
+    t_n, w_n = T / motor.peak_torque_nm, W / wb
+    env = motor_envelope_torque(motor, W)
+    inside = (T <= env + 1e-9) & (W > 0.05 * wmax) & (T > 0.02 * motor.peak_torque_nm)
+    pmech = T * W
+    target = motor.peak_efficiency
+    lo, hi = 1e-5, 2.0
+    for _ in range(80):  # bisection on c_cu: larger copper loss, lower best efficiency
+        mid = math.sqrt(lo * hi)
+        loss = motor.peak_power_w * _motor_shape(t_n, w_n, mid, motor.no_load_loss_fraction)
+        eta = np.where(inside, pmech / np.maximum(pmech + loss, 1e-12), 0.0)
+        if eta.max() > target:
+            lo = mid
+        else:
+            hi = mid
+    loss = motor.peak_power_w * _motor_shape(t_n, w_n, hi, motor.no_load_loss_fraction)
+    return Map2D(
+        x_name="speed_rpm",
+        y_name="torque_nm",
+        z_name="loss_w",
+        x=[float(s / RPM_TO_RAD_S) for s in speeds],
+        y=[float(t) for t in torques],
+        z=[[float(v) for v in row] for row in loss],
+    )
+
+
+def motor_loss_map(motor: Motor) -> Map2D:
+    """The motor's loss map: the measured one if given, else generated."""
+    if motor.loss_map is not None:
+        return motor.loss_map
+    return _motor_loss_map_cached(motor.model_dump_json(exclude={"loss_map", "name"}))
+
+
+# ----------------------------------------------------------------------------- inverter
+# Loss = P_rated x (a0 + a1 t + a2 t^2), t = T/T_peak (phase current ~ torque below
+# base speed): fixed (gate drive, capacitor), switching (~I) and conduction (~I^2)
+# parts in the ratio 0.1 : 1 : 1 (engineering estimate for IGBT/SiC traction
+# inverters; e.g. Infineon application note AN2019-05 on loss calculation), scaled so
+# that the efficiency at the rated point (peak torque, base speed: the highest current
+# at full voltage) equals Inverter.peak_efficiency.
+INVERTER_LOSS_WEIGHTS = (0.1, 1.0, 1.0)
+
+
+@functools.lru_cache(maxsize=256)
+def _inverter_map_cached(key: str, motor_key: str) -> Map2D:
+    inv = Inverter.model_validate_json(key)
+    motor = Motor.model_validate_json(motor_key)
+    wmax = motor.max_speed_rpm * RPM_TO_RAD_S
+    speeds = np.linspace(0, wmax, 17)
+    torques = np.linspace(0, motor.peak_torque_nm, 17)
+    W, T = np.meshgrid(speeds, torques, indexing="ij")
+    t = T / motor.peak_torque_nm
+    a0, a1, a2 = INVERTER_LOSS_WEIGHTS
+    shape = a0 + a1 * t + a2 * t**2
+    pout = np.minimum(T * W, motor.peak_power_w)
+    # rated point: t = 1, output = peak power -> loss = k P (a0 + a1 + a2)
+    k = (1.0 / inv.peak_efficiency - 1.0) / (a0 + a1 + a2)
+    loss = k * motor.peak_power_w * shape
+    eta = np.where(pout > 0, pout / (pout + loss), 0.0)
+    # at (near) zero output the efficiency is defined by the neighbouring point so that
+    # P_loss = P_out (1/eta - 1) stays finite; use the value at the first non-zero speed
+    eta[0, :] = eta[1, :]
+    eta[:, 0] = eta[:, 1]
+    eta[0, 0] = eta[1, 1]
+    eta = np.clip(eta, 0.5, 0.995)
+    return Map2D(
+        x_name="speed_rpm",
+        y_name="torque_nm",
+        z_name="efficiency",
+        x=[float(s / RPM_TO_RAD_S) for s in speeds],
+        y=[float(v) for v in torques],
+        z=[[float(v) for v in row] for row in eta],
+    )
+
+
+def inverter_efficiency_map(inv: Inverter, motor: Motor) -> Map2D:
+    if inv.efficiency_map is not None:
+        return inv.efficiency_map
+    return _inverter_map_cached(
+        inv.model_dump_json(exclude={"efficiency_map", "name"}), motor.model_dump_json(exclude={"loss_map", "name"})
+    )
+
+
+# ----------------------------------------------------------------------------- cell
+# Normalised OCV shape u(s) = (OCV - Vmin)/(Vmax - Vmin) of an NMC/graphite cell,
+# engineering estimate of the shape of published pseudo-OCV curves of NMC 21700
+# cells (e.g. Chen et al., J. Electrochem. Soc. 167 (2020) 080534, LG M50), read at
+# these SoC points and rounded; the cell's own window stretches it.
+OCV_SOC = [0.0, 0.02, 0.05, 0.10, 0.15, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 0.95, 1.0]
+OCV_SHAPE = [0.0, 0.30, 0.44, 0.53, 0.575, 0.61, 0.655, 0.69, 0.73, 0.78, 0.835, 0.885, 0.94, 0.97, 1.0]
+# R0 temperature dependence: Arrhenius with activation energy 25 kJ/mol (engineering
+# estimate inside the 20-35 kJ/mol reported for Li-ion ohmic/charge-transfer
+# resistance, e.g. Waag et al., J. Power Sources 237 (2013) 260); SoC factor
+# 1 + 0.8 exp(-soc/0.08) for the rise at low SoC (same source, qualitative).
+R0_ACTIVATION_J_PER_MOL = 25000.0
+GAS_CONSTANT = 8.314
+R_SOC = [0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0]
+R_TEMP_C = [-20.0, -10.0, 0.0, 10.0, 25.0, 40.0, 60.0]
+
+
+def cell_ocv_map(cell: Cell) -> Map1D:
+    if cell.ocv is not None:
+        return cell.ocv
+    dv = cell.max_voltage_v - cell.min_voltage_v
+    return Map1D(x_name="soc", y_name="ocv_v", x=OCV_SOC, y=[cell.min_voltage_v + dv * u for u in OCV_SHAPE])
+
+
+def _resistance_grid(r_ref: float) -> list[list[float]]:
+    rows = []
+    for s in R_SOC:
+        fs = 1.0 + 0.8 * math.exp(-s / 0.08)
+        row = []
+        for tc in R_TEMP_C:
+            ft = math.exp(R0_ACTIVATION_J_PER_MOL / GAS_CONSTANT * (1.0 / (tc + 273.15) - 1.0 / 298.15))
+            row.append(r_ref * fs * ft / (1.0 + 0.8 * math.exp(-0.5 / 0.08)))
+        rows.append(row)
+    return rows
+
+
+def cell_resistance_maps(cell: Cell) -> dict[str, Map2D]:
+    """R0, R1, tau1 (and R2, tau2, zero when absent) over SoC x temperature."""
+    r0 = cell.r0 or Map2D(
+        x_name="soc", y_name="temp_c", z_name="r0_ohm", x=R_SOC, y=R_TEMP_C, z=_resistance_grid(cell.dc_resistance_ohm)
+    )
+    r1 = cell.r1 or Map2D(
+        x_name="soc",
+        y_name="temp_c",
+        z_name="r1_ohm",
+        x=R_SOC,
+        y=R_TEMP_C,
+        z=_resistance_grid(cell.dc_resistance_ohm * cell.r1_fraction),
+    )
+    tau1 = cell.tau1 or Map2D(
+        x_name="soc", y_name="temp_c", z_name="tau1_s", x=[0.0, 1.0], y=[-20.0, 60.0], z=[[cell.tau1_s] * 2] * 2
+    )
+    zero = Map2D(x_name="soc", y_name="temp_c", z_name="r2_ohm", x=[0.0, 1.0], y=[-20.0, 60.0], z=[[0.0] * 2] * 2)
+    one = Map2D(x_name="soc", y_name="temp_c", z_name="tau2_s", x=[0.0, 1.0], y=[-20.0, 60.0], z=[[100.0] * 2] * 2)
+    return {"r0": r0, "r1": r1, "tau1": tau1, "r2": cell.r2 or zero, "tau2": cell.tau2 or one}
+
+
+def map2d_arrays(m: Map2D) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return np.asarray(m.x, float), np.asarray(m.y, float), np.asarray(m.z, float)

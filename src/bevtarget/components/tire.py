@@ -1,0 +1,95 @@
+"""Tire: rolling radius from the ISO/ETRTO size code, slip curve, rolling resistance.
+
+Rolling radius r = rim diameter / 2 + section width x aspect ratio (unloaded
+geometric radius, ISO 4000-1 size designation). The thesis uses this radius
+(spec Table 13: 195/45R16 -> 0.290 m, 275/50R20 -> 0.390 m, 225/45R18 -> 0.329 m);
+``Tire.rolling_radius_m`` overrides it.
+
+Slip: simplified Pacejka magic formula mu_x(s) = mu sin(C atan(B s - E (B s -
+atan(B s)))) (Pacejka, *Tire and Vehicle Dynamics*, 3rd ed., 2012, ch. 4). The
+kernel needs the inverse (slip for a force ratio); it uses a monotone table of the
+rising branch up to the peak, built once per tire.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+from numba import njit
+
+from bevtarget.errors import InputError
+from bevtarget.vehicle.schema import SlipCurve, Tire
+
+_SIZE = re.compile(r"^\s*[PLT]?\s*(\d{3})\s*/\s*(\d{2,3})\s*Z?R?F?\s*(\d{2}(?:\.\d)?)", re.IGNORECASE)
+
+
+def parse_size(code: str) -> tuple[float, float, float]:
+    """(section width mm, aspect ratio %, rim diameter in) from e.g. '225/45R18 94W'."""
+    m = _SIZE.match(code)
+    if not m:
+        raise InputError(f"tire size '{code}': expected an ISO code like 225/45R18 (width mm / aspect % R rim in)")
+    w, a, d = float(m.group(1)), float(m.group(2)), float(m.group(3))
+    if not (100 <= w <= 400 and 20 <= a <= 90 and 10 <= d <= 24):
+        raise InputError(f"tire size '{code}': width 100-400 mm, aspect 20-90 %, rim 10-24 in expected")
+    return w, a, d
+
+
+def radius_from_size(code: str) -> float:
+    """Unloaded radius [m] of an ISO size code."""
+    w, a, d = parse_size(code)
+    return d * 25.4e-3 / 2.0 + w * 1e-3 * a / 100.0
+
+
+def rolling_radius_m(tire: Tire) -> float:
+    return tire.rolling_radius_m if tire.rolling_radius_m is not None else radius_from_size(tire.size)
+
+
+def magic_formula(slip: np.ndarray | float, sc: SlipCurve) -> np.ndarray | float:
+    bs = sc.b * np.asarray(slip)
+    return np.sin(sc.c * np.arctan(bs - sc.e * (bs - np.arctan(bs))))
+
+
+def slip_table(sc: SlipCurve, n: int = 48) -> tuple[np.ndarray, np.ndarray]:
+    """(force ratio Fx/(mu Fz), slip) on the rising branch, both increasing."""
+    s = np.linspace(0.0, 1.0, 2001)
+    f = magic_formula(s, sc)
+    k = int(np.argmax(f))
+    s_pk = s[max(k, 1)]
+    ss = np.linspace(0.0, s_pk, n)
+    ff = magic_formula(ss, sc)
+    ff = np.maximum.accumulate(ff)
+    ff = ff + np.arange(n) * 1e-12  # strictly increasing for the interpolator
+    return ff.astype(float), ss.astype(float)
+
+
+def peak_slip(sc: SlipCurve) -> float:
+    return float(slip_table(sc)[1][-1])
+
+
+@njit(cache=True)
+def slip_for_ratio(ratio_tab, slip_tab, ratio):
+    """Slip needed to transmit ``ratio`` = |Fx|/(mu Fz); saturates at the peak slip."""
+    n = ratio_tab.shape[0]
+    r = abs(ratio)
+    if r >= ratio_tab[n - 1]:
+        return slip_tab[n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if ratio_tab[mid] <= r:
+            lo = mid
+        else:
+            hi = mid
+    w = (r - ratio_tab[lo]) / (ratio_tab[lo + 1] - ratio_tab[lo])
+    return slip_tab[lo] + w * (slip_tab[lo + 1] - slip_tab[lo])
+
+
+def force_ratio_at(slip: float, sc: SlipCurve) -> float:
+    return float(magic_formula(min(slip, peak_slip(sc)), sc))
+
+
+G = 9.80665
+_ = math  # keep import for docs examples

@@ -1,0 +1,1 @@
+"""Reference data shipped with bevtarget (drive cycles)."""

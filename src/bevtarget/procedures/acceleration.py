@@ -1,0 +1,62 @@
+"""Wide-open throttle from standstill: rollout, 0-60 mph, 0-100/200 km/h, quarter mile.
+
+"Excluding rollout" (the thesis's "w/o 1 foot", US magazine practice): the time to
+cover the first foot (0.3048 m) is subtracted, t_excl = t(v) - t(x = 0.3048 m). The
+thesis's Table 13 shows exactly this (every w/o-1-foot time is the plain time minus the
+rollout). Step 10 ms: the rollout takes ~0.25 s, i.e. 25 steps; halving the step
+changes 0-100 km/h by less than 0.5 % (tests/test_procedures.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bevtarget.procedures.base import Result, not_reached
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.sim.run import crossing_time, run_wot
+
+ROLLOUT_M = 0.3048
+QUARTER_MILE_M = 402.336
+MPH = 0.44704
+
+
+@dataclass(frozen=True)
+class Settings:
+    dt_s: float = 0.01
+    end_speed_kmh: float = 300.0
+    max_time_s: float = 90.0
+    soc_start: float | None = None  # displayed SoC; None = full
+
+
+def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+    r = run_wot(cv, stop_speed_mps=settings.end_speed_kmh / 3.6, stop_distance_m=QUARTER_MILE_M + 1.0,
+                dt_s=settings.dt_s, max_time_s=settings.max_time_s, soc_start=settings.soc_start, name="WOT 0-300 km/h")
+    tr = r.trace
+    t, v, x = tr["time_s"], tr["speed_mps"], tr["distance_m"]
+    figures: dict = {}
+    reasons: dict = {}
+    t_roll = crossing_time(t, x, ROLLOUT_M)
+    figures["rollout_1ft_s"] = t_roll
+    vmax_kmh = float(v.max() * 3.6)
+    for key, level in (("t_0_60mph", 60 * MPH), ("t_0_100kmh", 100 / 3.6), ("t_0_200kmh", 200 / 3.6),
+                       ("t_0_300kmh", 300 / 3.6)):
+        tt = crossing_time(t, v, level)
+        if tt is None:
+            why = f"not reached: the car tops out at {vmax_kmh:.1f} km/h in this run"
+            not_reached(figures, reasons, f"{key}_s", why)
+            not_reached(figures, reasons, f"{key}_excl_rollout_s", why)
+        else:
+            figures[f"{key}_s"] = tt
+            figures[f"{key}_excl_rollout_s"] = tt - t_roll if t_roll is not None else None
+    tq = crossing_time(t, x, QUARTER_MILE_M)
+    if tq is None:
+        for k in ("quarter_mile_s", "quarter_mile_excl_rollout_s", "quarter_mile_exit_speed_kmh"):
+            not_reached(figures, reasons, k, "the run ended before 402 m")
+    else:
+        import numpy as np
+
+        figures["quarter_mile_s"] = tq
+        figures["quarter_mile_excl_rollout_s"] = tq - t_roll if t_roll is not None else None
+        figures["quarter_mile_exit_speed_kmh"] = float(np.interp(tq, t, v) * 3.6)
+    figures["max_acceleration_mps2"] = float(tr["accel_mps2"][:-1].max())
+    return Result("acceleration", figures, reasons, traces={"wot": tr}, audits={"wot": r.audit()})

@@ -1,0 +1,73 @@
+"""AC and DC charging from 5 % to 85 % displayed SoC.
+
+Displayed SoC is the usable window: 0 % = soc_min, 100 % = soc_max. Power at the
+battery = min(charger or station limit x efficiency - auxiliary load, BMS charge limit
+(current with temperature derating, voltage ceiling through the RC circuit)); for DC
+also the vehicle's DC power curve over SoC when the file gives one. The auxiliaries
+(12 V loads through the DCDC, pumps, chiller) run during charging. Energy audit:
+grid energy = chemical energy stored + charger loss + battery loss + auxiliaries.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bevtarget.procedures.base import Result
+from bevtarget.sim import kernel as K
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.sim.run import EnergyAudit, initial_soc
+
+
+@dataclass(frozen=True)
+class Settings:
+    soc_from: float = 0.05
+    soc_to: float = 0.85
+    dt_s: float = 5.0
+
+
+def _charge(cv: CompiledVehicle, dc: int, s: Settings, p=None):
+    pp = cv.p if p is None else p
+    s0, s1 = initial_soc(cv, s.soc_from), initial_soc(cv, s.soc_to)
+    t0 = cv.vehicle.charger.charge_temp_c
+    return K.charge(pp, cv.maps, dc, s0, s1, t0, s.dt_s, int(48 * 3600 / s.dt_s))  # 48 h cap
+
+
+_AC_EFF_CACHE: dict[tuple[bytes, int], float] = {}
+
+
+def ac_charge_efficiency(cv: CompiledVehicle) -> float:
+    """Chemical energy stored / grid energy over an AC 5-85 % charge (cached per parameter vector)."""
+    key = (cv.p.tobytes(), id(cv.maps))
+    if key not in _AC_EFF_CACHE:
+        if len(_AC_EFF_CACHE) > 256:
+            _AC_EFF_CACHE.clear()
+        _, e_grid, e_chem, *_ = _charge(cv, 0, Settings())
+        _AC_EFF_CACHE[key] = e_chem / e_grid
+    return _AC_EFF_CACHE[key]
+
+
+def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+    figures: dict = {}
+    reasons: dict = {}
+    audits = {}
+    info = {}
+    for tag, dc in (("ac", 0), ("dc", 1)):
+        t, e_grid, e_chem, e_chg, e_bl, e_aux, tr = _charge(cv, dc, settings)
+        soc_end = tr[-1, 1]
+        if soc_end < initial_soc(cv, settings.soc_to) - 1e-6:
+            figures[f"charge_{tag}_5_85_min"] = None
+            reasons[f"charge_{tag}_5_85_min"] = "charging stopped before 85 % (BMS charge limit reached zero)"
+        else:
+            figures[f"charge_{tag}_5_85_min"] = t / 60.0
+        figures[f"charge_{tag}_grid_energy_kwh"] = e_grid / 3.6e6
+        figures[f"charge_{tag}_loss_kwh"] = (e_chg + e_bl) / 3.6e6
+        if tag == "dc":
+            p = tr[:-1, 2]
+            figures["charge_dc_peak_power_kw"] = float(p.max() / 1000.0) if p.size else 0.0
+            figures["charge_dc_mean_power_kw"] = float(e_chem / max(t, 1e-9) / 1000.0)
+        terms = {"stored": e_chem / 3600, "charger_loss": e_chg / 3600, "battery_loss": e_bl / 3600,
+                 "auxiliaries": e_aux / 3600}
+        audits[f"charge_{tag}"] = EnergyAudit(terms, e_grid / 3600, sum(terms.values()))
+        info[f"{tag}_trace"] = tr
+        info[f"{tag}_efficiency"] = e_chem / e_grid if e_grid > 0 else None
+    return Result("charging", figures, reasons, audits=audits, info=info)

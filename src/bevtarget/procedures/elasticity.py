@@ -1,0 +1,42 @@
+"""Elasticity: wide-open throttle from a steady speed v1 to v2.
+
+Each pair is its own run starting at v1 (thermal state at ambient, battery full), so
+the time does not include a standing start. Pairs the car cannot reach are None with
+the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bevtarget.procedures.base import Result, not_reached
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.sim.run import crossing_time, run_wot
+
+DEFAULT_PAIRS_KMH = ((80, 120), (100, 140), (100, 200), (40, 70), (60, 130), (80, 150), (100, 230))
+
+
+@dataclass(frozen=True)
+class Settings:
+    pairs_kmh: tuple[tuple[float, float], ...] = DEFAULT_PAIRS_KMH
+    dt_s: float = 0.02
+    max_time_s: float = 90.0
+
+
+def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+    figures: dict = {}
+    reasons: dict = {}
+    traces = {}
+    audits = {}
+    for v1, v2 in settings.pairs_kmh:
+        key = f"t_{int(v1)}_{int(v2)}kmh_s"
+        r = run_wot(cv, v0_mps=v1 / 3.6, stop_speed_mps=v2 / 3.6, dt_s=settings.dt_s, max_time_s=settings.max_time_s,
+                    name=f"WOT {v1:g}-{v2:g} km/h")
+        t = crossing_time(r.trace["time_s"], r.trace["speed_mps"], v2 / 3.6)
+        if t is None:
+            not_reached(figures, reasons, key, f"not reached: the car tops out at {r.trace['speed_mps'].max() * 3.6:.1f} km/h")
+        else:
+            figures[key] = t
+        traces[key] = r.trace
+        audits[key] = r.audit()
+    return Result("elasticity", figures, reasons, traces=traces, audits=audits)

@@ -1,0 +1,42 @@
+"""Battery peak tests at 35 °C: a wide-open-throttle run from standstill with the cells
+and the ambient at 35 °C, from a displayed SoC (default 50 %, the usual reference
+point of pulse-power tests such as the USABC HPPC).
+
+Figures: the largest 3-s mean of pack terminal power and current, the lowest pack
+voltage during the run, the largest 3-s mean of the motors' shaft power.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bevtarget.procedures.base import Result
+from bevtarget.sim import layout as L
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.sim.run import moving_average_max, run_wot
+
+
+@dataclass(frozen=True)
+class Settings:
+    temp_c: float = 35.0
+    soc_start: float = 0.5
+    window_s: float = 3.0
+    duration_s: float = 15.0
+    dt_s: float = 0.01
+
+
+def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+    p = cv.p.copy()
+    p[L.T_AMB] = settings.temp_c
+    r = run_wot(cv, stop_speed_mps=1e9, stop_distance_m=1e9, dt_s=settings.dt_s, max_time_s=settings.duration_s,
+                soc_start=settings.soc_start, cell_temp_c=settings.temp_c, name="peak power 35 °C", p=p)
+    tr = r.trace
+    t = tr["time_s"][:-1]
+    figures = {
+        "peak_battery_power_3s_kw": moving_average_max(t, tr["battery_power_w"][:-1], settings.window_s) / 1000.0,
+        "peak_battery_current_3s_a": moving_average_max(t, tr["battery_current_a"][:-1], settings.window_s),
+        "min_pack_voltage_v": float(tr["battery_voltage_v"][:-1].min()),
+        "peak_mech_power_3s_kw": moving_average_max(
+            t, tr["mech_power_front_w"][:-1] + tr["mech_power_rear_w"][:-1], settings.window_s) / 1000.0,
+    }
+    return Result("power_limits", figures, traces={"peak_power": tr}, audits={"peak_power": r.audit()})

@@ -1,0 +1,75 @@
+"""Top speed: the highest speed at which the largest available tractive force still
+balances the road load on the flat, and what limits it.
+
+Computed from the same capability functions the time-stepping kernel uses (motor
+envelopes, speed limits with the governor, BMS power limit at a full battery and
+ambient temperature): a 1 km/h scan from 1 to 500 km/h, then bisection on the last
+crossing. This avoids the slow asymptotic approach of a WOT run (the thesis used a
+0-400 km/h WOT "as an initial approximation").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bevtarget.procedures.base import Result
+from bevtarget.sim import kernel as K
+from bevtarget.sim import layout as L
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.sim.run import initial_soc
+
+LIMIT_TEXT = {1: "traction", 2: "motor power/torque", 3: "battery power (BMS)", 4: "motor or transmission speed"}
+
+
+@dataclass(frozen=True)
+class Settings:
+    max_kmh: float = 500.0
+
+
+def _net(cv: CompiledVehicle, v: float, soc: float, tc: float) -> tuple[float, int]:
+    f, lim = K.max_drive_force(cv.p, cv.maps, v, 0.0, soc, tc, cv.p[L.EDU_T])
+    drag, roll, _ = K.road_loads(cv.p, v, 0.0)
+    return f - drag - roll, lim
+
+
+def speed_limits_kmh(cv: CompiledVehicle) -> dict[str, float]:
+    out = {}
+    p = cv.p
+    for ax, base in (("front", L.AX_F), ("rear", L.AX_R)):
+        if p[base + L.A_DRIVE] > 0.5:
+            out[ax] = p[base + L.A_WMAX] / p[base + L.A_GEAR] * p[base + L.A_R] * 3.6
+    if p[L.GOV_V] < 1e8:
+        out["governor"] = p[L.GOV_V] * 3.6
+    return out
+
+
+def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+    soc = initial_soc(cv, None)
+    tc = cv.p[L.T_AMB]
+    vs = np.arange(1.0, settings.max_kmh + 1.0, 1.0) / 3.6
+    nets = np.array([_net(cv, v, soc, tc)[0] for v in vs])
+    pos = np.nonzero(nets > 0)[0]
+    if pos.size == 0:
+        return Result("top_speed", {"top_speed_kmh": None}, {"top_speed_kmh": "cannot move on the flat"})
+    i = int(pos[-1])
+    lo = vs[i]
+    hi = vs[i + 1] if i + 1 < vs.size else vs[i]
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if _net(cv, mid, soc, tc)[0] > 0:
+            lo = mid
+        else:
+            hi = mid
+    v_top = lo
+    limits = speed_limits_kmh(cv)
+    driven_limit = max(v for k, v in limits.items() if k != "governor")
+    gov = limits.get("governor", 1e9)
+    if v_top * 3.6 >= 0.985 * min(driven_limit, gov):
+        limiter = "speed governor" if gov <= driven_limit else "motor or transmission speed"
+    else:
+        _, lim = _net(cv, v_top * 0.999, soc, tc)
+        limiter = LIMIT_TEXT.get(lim, "motor power/torque")
+    figures = {"top_speed_kmh": v_top * 3.6}
+    return Result("top_speed", figures, info={"top_speed_limiter": limiter, "speed_limits_kmh": limits})

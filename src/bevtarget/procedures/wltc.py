@@ -1,0 +1,63 @@
+"""WLTC class 3b: consumption, range, powertrain efficiency, torque split, trace error.
+
+Method (thesis §3.1.1, "EU Range (WLTC_3b DS2)"): one WLTC from a full battery at
+23 °C; consumption at the battery = chemical energy drawn (OCV x current, so the
+battery's internal loss counts) / distance; range = usable battery energy (UBE) /
+consumption. The regulation's shortened test procedure (Reg. (EU) 2017/1151 Sub-Annex 8,
+§3.4.4.2) also divides UBE by a cycle consumption, but weights the dynamic segments
+and adds constant-speed segments; one-cycle UBE/consumption is its simple
+counterpart and is what the thesis reports. Grid consumption = battery consumption /
+the AC charging efficiency (grid -> chemical energy) of the AC charging procedure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bevtarget.data.cycles import WLTC_PHASES_S, wltc_class3b
+from bevtarget.procedures.base import Result
+from bevtarget.procedures.charging import ac_charge_efficiency
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.sim.run import run_cycle
+
+
+@dataclass(frozen=True)
+class Settings:
+    dt_s: float = 1.0  # the trace is defined at 1 Hz and linear in between; see MODEL.md (convergence test)
+    soc_start: float | None = None  # displayed SoC; None = full
+
+
+def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+    cyc = wltc_class3b()
+    r = run_cycle(cv, cyc, dt_s=settings.dt_s, soc_start=settings.soc_start, name="WLTC")
+    tr = r.trace
+    dist_km = r.distance_m / 1000.0
+    e_chem = r.energy_wh("battery_chemical")
+    cons = e_chem / dist_km
+    eta_ac = ac_charge_efficiency(cv)
+    wheel_pos = r.energy_wh("wheel_positive")
+    inv_pos = r.energy_wh("inverter_in_positive")
+    tqf, tqr = r.energy_wh("torque_time_front"), r.energy_wh("torque_time_rear")
+    speed_err = np.abs(tr["speed_mps"][:-1] - tr["speed_ref_mps"][:-1]).max() * 3.6
+    figures = {
+        "wltc_consumption_battery_wh_per_km": cons,
+        "wltc_consumption_grid_wh_per_km": cons / eta_ac,
+        "wltc_range_km": cv.usable_energy_wh / cons,
+        "wltc_powertrain_efficiency": wheel_pos / inv_pos if inv_pos > 0 else None,
+        "wltc_front_torque_share": tqf / (tqf + tqr) if tqf + tqr > 0 else None,
+        "wltc_max_speed_error_kmh": float(speed_err),
+        "wltc_distance_km": dist_km,
+        "wltc_regen_recovered_wh_per_km": -r.energy_wh("wheel_negative") / dist_km,
+    }
+    # consumption per phase from the chemical power trace
+    t = tr["time_s"][:-1]
+    p_chem = tr["battery_power_w"][:-1] + tr["battery_loss_w"][:-1]
+    x = tr["distance_m"]
+    for phase, (a, b) in WLTC_PHASES_S.items():
+        m = (t >= a) & (t < b)
+        d = (np.interp(b, tr["time_s"], x) - np.interp(a, tr["time_s"], x)) / 1000.0
+        figures[f"wltc_{phase}_consumption_wh_per_km"] = float(p_chem[m].sum() * settings.dt_s / 3600.0 / d)
+    return Result("wltc", figures, traces={"wltc": tr}, audits={"wltc": r.audit()},
+                  info={"clamped_lookups": r.clamped_lookups, "ac_charge_efficiency": eta_ac})

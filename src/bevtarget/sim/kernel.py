@@ -1,0 +1,661 @@
+"""The time-stepping kernel: one compiled function for every driving procedure.
+
+Forward-facing, fixed step. Each step (see docs/MODEL.md §Simulator):
+
+1. driver: force demand = feed-forward (road load + inertia to reach the trace's next
+   point) + PI on the speed error; WOT mode demands "everything";
+2. capability: BMS discharge/charge power limits, motor envelopes with thermal
+   derating and speed limits, traction limits from load transfer and tire friction;
+3. VCU: torque split (fixed share or by capability, with the remainder shifted to
+   the other axle), battery-power scaling, regen/friction blending;
+4. solve: vehicle acceleration, then every component's operating point and losses
+   at the step's mean speed, battery current, SoC, RC and thermal states.
+
+All powers are evaluated at the step-mean speed v̄ = (v + v')/2 so that the energy
+audit closes exactly: ½ m_eq (v'² - v²) = m_eq a v̄ dt.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from bevtarget.components.battery import cell_state, current_limits, power_limits, pulse_update, rc_update, solve_current
+from bevtarget.components.drive import axle_slip, max_wheel_force, operating_point
+from bevtarget.components.maps import interp1
+from bevtarget.sim.layout import (
+    AC_EFF,
+    AC_PMAX,
+    DC_EFF,
+    DC_PMAX,
+    A_BRAKE,
+    A_DRIVE,
+    A_MC,
+    A_MR,
+    A_MU,
+    A_NMOT,
+    A_R,
+    AX_F,
+    AX_R,
+    BAT_COOL_MAX,
+    BAT_SET,
+    BRAKE_SHARE_F,
+    C_A,
+    C_DCDC,
+    C_FDEM,
+    C_FXF,
+    C_FXR,
+    C_FZF,
+    C_FZR,
+    C_I,
+    C_LIF,
+    C_LIM,
+    C_LIR,
+    C_LMF,
+    C_LMR,
+    C_LSLIP,
+    C_LTF,
+    C_LTR,
+    C_PAUX,
+    C_PB,
+    C_PBL,
+    C_PBRK,
+    C_PCMAX,
+    C_PDMAX,
+    C_PMF,
+    C_PMR,
+    C_SF,
+    C_SOC,
+    C_SR,
+    C_T,
+    C_TC,
+    C_TMF,
+    C_TMOTF,
+    C_TMOTR,
+    C_TMR,
+    C_V,
+    C_VB,
+    C_VREF,
+    C_WMF,
+    C_WMR,
+    C_X,
+    CAP_AH,
+    CDA,
+    CGH,
+    COP,
+    DCDC_EFF,
+    E_AUX,
+    E_BLOSS,
+    E_BRK,
+    E_CHEM,
+    E_CHIL,
+    E_DCDC,
+    E_DRAG,
+    E_GRADE,
+    E_INV,
+    E_INVPOS,
+    E_KE,
+    E_MOT,
+    E_ROLL,
+    E_SLIP,
+    E_TERM,
+    E_TQF,
+    E_TQR,
+    E_TR,
+    E_WNEG,
+    E_WPOS,
+    EDU_T,
+    FRONT_SHARE,
+    HV_LOAD,
+    I_CHG_C,
+    I_DIS_C,
+    K_CLAMP,
+    K_ILIM,
+    K_VLIM,
+    KI,
+    KP,
+    LV_LOAD,
+    MASS_EQ,
+    MASS_TEST,
+    N_CH,
+    N_E,
+    N_K,
+    NP,
+    NS,
+    PACK_C,
+    PACK_RTH,
+    PULSE_S,
+    PUMP_W,
+    REGEN_FADE,
+    REGEN_PMAX,
+    RHO,
+    ROLL,
+    SLIP_TGT,
+    SPLIT_CAP,
+    T_AMB,
+    TC_ON,
+    WB,
+    WF,
+)
+
+G = 9.80665
+MODE_TRACE = 0
+MODE_WOT = 1
+TO_RPM = 60.0 / (2.0 * math.pi)
+
+
+@njit(cache=True)
+def road_loads(p, v, grade):
+    """(aero drag, rolling resistance, grade force) [N] at speed v [m/s], grade tan(theta)."""
+    th = math.atan(grade)
+    m = p[MASS_TEST]
+    drag = 0.5 * p[RHO] * p[CDA] * v * v
+    roll = p[ROLL] * m * G * math.cos(th) if v > 1e-6 else 0.0
+    return drag, roll, m * G * math.sin(th)
+
+
+@njit(cache=True)
+def normal_loads(p, grade, accel, drag):
+    """Axle normal loads [N] with longitudinal load transfer (drag taken at CG height)."""
+    th = math.atan(grade)
+    m = p[MASS_TEST]
+    w = m * G
+    transfer = (m * accel + w * math.sin(th) + drag) * p[CGH] / p[WB]
+    fzf = w * math.cos(th) * p[WF] - transfer
+    fzr = w * math.cos(th) * (1.0 - p[WF]) + transfer
+    fzf = max(fzf, 0.0)
+    fzr = max(fzr, 0.0)
+    return fzf, fzr
+
+
+@njit(cache=True)
+def traction_cap(p, a, fz, maps_ratio, regen):
+    """Largest force the axle's tires transmit; traction control holds the slip target."""
+    mu_fz = p[a + A_MU] * fz
+    if p[TC_ON] > 0.5 and not regen:
+        from_tab = maps_ratio
+        # force ratio at the target slip (table is ratio vs slip; find ratio for slip)
+        n = from_tab[0].shape[0]
+        ratios = from_tab[0]
+        slips = from_tab[1]
+        s = p[SLIP_TGT]
+        if s >= slips[n - 1]:
+            return mu_fz * ratios[n - 1]
+        for i in range(n - 1):
+            if slips[i + 1] >= s:
+                w = (s - slips[i]) / (slips[i + 1] - slips[i])
+                return mu_fz * (ratios[i] + w * (ratios[i + 1] - ratios[i]))
+    return mu_fz
+
+
+@njit(cache=True)
+def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pulse_used, pulse_chg, clamp):
+    """Everything the VCU needs to settle a request at speed v.
+
+    Returns (F max front, F max rear, limiter codes front/rear, P discharge max, P charge max,
+    Fz front, Fz rear, regen F max front, regen F max rear, aux power).
+    """
+    drag, roll, fgrade = road_loads(p, v, grade)
+    fzf, fzr = normal_loads(p, grade, accel, drag)
+    ocv, r0, r1, tau1, r2, tau2 = cell_state(maps, soc, t_cell, clamp)
+    i_dis, _ = current_limits(p, soc, t_cell, pulse_used, p[PULSE_S])
+    _, i_chg = current_limits(p, soc, t_cell, pulse_chg, p[PULSE_S])
+    p_dis, p_chg, _, _ = power_limits(p, ocv, vrc, r0, i_dis, i_chg)
+    mf = max_wheel_force(p, AX_F, v, t_mot_f, False)
+    mr = max_wheel_force(p, AX_R, v, t_mot_r, False)
+    tf = traction_cap(p, AX_F, fzf, (maps.slip_ratio_f, maps.slip_f), False) if p[AX_F + A_DRIVE] > 0.5 else 0.0
+    tr = traction_cap(p, AX_R, fzr, (maps.slip_ratio_r, maps.slip_r), False) if p[AX_R + A_DRIVE] > 0.5 else 0.0
+    limf = 1 if tf < mf else 2
+    limr = 1 if tr < mr else 2
+    ff = min(mf, tf)
+    fr = min(mr, tr)
+    rgf = min(max_wheel_force(p, AX_F, v, t_mot_f, True), p[AX_F + A_MU] * fzf)
+    rgr = min(max_wheel_force(p, AX_R, v, t_mot_r, True), p[AX_R + A_MU] * fzr)
+    return ff, fr, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr
+
+
+@njit(cache=True)
+def axle_dc_power(p, maps, ff, fr, v, fzf, fzr):
+    """DC power of both axles for wheel forces ff, fr at vehicle speed v, tire slip included."""
+    clamp = np.zeros(1, np.int64)
+    sf = axle_slip(ff, p[AX_F + A_MU] * fzf, maps.slip_ratio_f, maps.slip_f)
+    sr = axle_slip(fr, p[AX_R + A_MU] * fzr, maps.slip_ratio_r, maps.slip_r)
+    vwf = v * (1.0 + sf) if ff >= 0 else v * (1.0 - sf)
+    vwr = v * (1.0 + sr) if fr >= 0 else v * (1.0 - sr)
+    _, _, _, _, _, pf = operating_point(p, AX_F, ff, vwf, maps.loss_x_f, maps.loss_y_f, maps.loss_z_f,
+                                        maps.inv_x_f, maps.inv_y_f, maps.inv_z_f, clamp)
+    _, _, _, _, _, pr = operating_point(p, AX_R, fr, vwr, maps.loss_x_r, maps.loss_y_r, maps.loss_z_r,
+                                        maps.inv_x_r, maps.inv_y_r, maps.inv_z_r, clamp)
+    return pf + pr
+
+
+@njit(cache=True)
+def split_drive(p, f_dem, ff_max, fr_max):
+    """Settle a positive demand between the axles; the remainder goes to the other axle."""
+    if p[SPLIT_CAP] > 0.5:
+        tot = ff_max + fr_max
+        share = ff_max / tot if tot > 0 else 0.0
+    else:
+        share = p[FRONT_SHARE]
+    ff = min(f_dem * share, ff_max)
+    fr = min(f_dem * (1.0 - share), fr_max)
+    rest = f_dem - ff - fr
+    if rest > 0:
+        add = min(rest, ff_max - ff)
+        ff += add
+        rest -= add
+        fr += min(rest, fr_max - fr)
+    return ff, fr
+
+
+@njit(cache=True)
+def aux_power(p, t_cell):
+    """(HV-side auxiliary power, DCDC loss, chiller electric power, chiller heat) [W]."""
+    lv = p[LV_LOAD] + p[PUMP_W]
+    dcdc_in = lv / p[DCDC_EFF]
+    q = 0.0
+    if t_cell > p[BAT_SET]:
+        q = min((t_cell - p[BAT_SET]) / p[PACK_RTH], p[BAT_COOL_MAX])
+    chil = q / p[COP]
+    return p[HV_LOAD] + dcdc_in + chil, dcdc_in - lv, chil, q
+
+
+@njit(cache=True)
+def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc0, t_cell0, t_mot0,
+             stop_speed, stop_dist, record_every):
+    """Run one driving procedure. Returns (trace, energy [J], counters, steps done).
+
+    mode MODE_TRACE follows ref_speed(ref_time) with grade ref_grade; MODE_WOT drives at full
+    demand from v0 until speed >= stop_speed and distance >= stop_dist, or until the
+    acceleration stays below 0.005 m/s² (limit reached), or n_steps.
+    """
+    n_rec = n_steps // record_every + 2
+    tr = np.zeros((n_rec, N_CH))
+    en = np.zeros(N_E)
+    cnt = np.zeros(N_K, np.int64)
+    clamp = cnt[K_CLAMP:K_CLAMP + 1]
+    v = v0
+    x = 0.0
+    soc = soc0
+    t_cell = t_cell0
+    t_mf = t_mot0
+    t_mr = t_mot0
+    v1 = 0.0
+    v2 = 0.0
+    pulse_used = 0.0
+    pulse_chg = 0.0
+    integ = 0.0
+    a_prev = 0.0
+    m_eq = p[MASS_EQ]
+    m = p[MASS_TEST]
+    ke0 = 0.5 * m_eq * v0 * v0
+    rec = 0
+    stall = 0
+    done = 0
+    ncell = p[NS] * p[NP]
+    for k in range(n_steps):
+        t = k * dt
+        if mode == MODE_TRACE:
+            grade = interp1(ref_time, ref_grade, t, clamp)
+            vref_now = interp1(ref_time, ref_speed, t, clamp)
+            vref_next = interp1(ref_time, ref_speed, t + dt, clamp)
+        else:
+            grade = ref_grade[0]
+            vref_now = 1e9
+            vref_next = 1e9
+        drag, roll, fgrade = road_loads(p, v, grade)
+        ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr = capability(
+            p, maps, v, grade, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr, pulse_used, pulse_chg, clamp)
+        p_aux, dcdc_loss, p_chil, q_cool = aux_power(p, t_cell)
+        # ---- driver
+        if mode == MODE_TRACE:
+            roll_ff = roll if (v > 1e-6 or vref_next > 1e-6) else 0.0
+            if v <= 1e-6 and vref_next > 1e-6:
+                roll_ff = p[ROLL] * m * G * math.cos(math.atan(grade))
+            err = vref_now - v
+            if vref_next <= 1e-6 and v <= 1e-6:
+                integ = 0.0
+            else:
+                integ += err * dt
+            kp = min(p[KP], 0.8 / dt)
+            f_dem = m_eq * (vref_next - v) / dt + drag + roll_ff + fgrade + m * (kp * err + p[KI] * integ)
+        else:
+            f_dem = 1e12
+        # ---- VCU (powers predicted at the step-mean speed of the last step's acceleration)
+        v_pred = max(v + 0.5 * a_prev * dt, 0.0)
+        ff = 0.0
+        fr = 0.0
+        f_brk = 0.0
+        limiter = 5
+        if f_dem >= 0.0:
+            ff, fr = split_drive(p, f_dem, ff_max, fr_max)
+            if ff + fr < f_dem * (1 - 1e-9):
+                limiter = 1 if (limf == 1 or limr == 1) else 2
+            p_avail = p_dis - p_aux
+            if p_avail < 0:
+                p_avail = 0.0
+            pdc = axle_dc_power(p, maps, ff, fr, v_pred, fzf, fzr)
+            if pdc > p_avail and ff + fr > 0:
+                # scale the settled forces so that the DC power fits the BMS limit (secant on s)
+                s_lo = 0.0
+                p_lo = axle_dc_power(p, maps, 0.0, 0.0, v_pred, fzf, fzr)
+                s_hi = 1.0
+                p_hi = pdc
+                s = 1.0
+                for _ in range(8):
+                    if p_hi - p_lo <= 1e-9:
+                        break
+                    s = s_lo + (p_avail - p_lo) * (s_hi - s_lo) / (p_hi - p_lo)
+                    s = min(max(s, 0.0), 1.0)
+                    ps = axle_dc_power(p, maps, ff * s, fr * s, v_pred, fzf, fzr)
+                    if abs(ps - p_avail) < 1e-4 * max(p_avail, 1.0):
+                        break
+                    if ps > p_avail:
+                        s_hi = s
+                        p_hi = ps
+                    else:
+                        s_lo = s
+                        p_lo = ps
+                if axle_dc_power(p, maps, ff * s, fr * s, v_pred, fzf, fzr) > p_avail:
+                    s = s_lo
+                ff *= s
+                fr *= s
+                limiter = 3
+            if mode == MODE_WOT and limiter == 5:
+                limiter = 0
+        else:
+            need = -f_dem
+            fade = 1.0
+            if v < p[REGEN_FADE]:
+                fade = v / max(p[REGEN_FADE], 1e-9)
+            reg_max = (rgf + rgr) * fade
+            if v > 1e-3:
+                reg_max = min(reg_max, p[REGEN_PMAX] / v, (p_chg + p_aux) / v)
+            reg = min(need, max(reg_max, 0.0))
+            bs = p[BRAKE_SHARE_F]
+            # regen follows the brake balance, limited per axle, remainder to the other
+            cf = rgf * fade
+            cr = rgr * fade
+            rf = min(reg * bs, cf)
+            rr = min(reg * (1 - bs), cr)
+            rest = reg - rf - rr
+            if rest > 0:
+                add = min(rest, cf - rf)
+                rf += add
+                rest -= add
+                rr += min(rest, cr - rr)
+            ff = -rf
+            fr = -rr
+            f_brk = need - rf - rr
+            # battery must accept the regen (charge limit); secant-free check: shrink if needed
+            pdc = axle_dc_power(p, maps, ff, fr, v_pred, fzf, fzr)
+            if -pdc > p_chg + p_aux and pdc < 0:
+                sc = (p_chg + p_aux) / (-pdc)
+                f_brk += (rf + rr) * (1 - sc)
+                ff *= sc
+                fr *= sc
+        # ---- dynamics
+        f_net = ff + fr - f_brk - drag - roll - fgrade
+        acc = f_net / m_eq
+        vn = v + acc * dt
+        if vn < 0.0:
+            # brakes (or standstill hold) stop the car: the friction brake takes the residual
+            acc = -v / dt
+            vn = 0.0
+            f_brk = ff + fr - drag - roll - fgrade - m_eq * acc
+            if f_brk < 0.0:
+                # cannot happen while braking; on a grade at standstill the brake holds (no work)
+                f_brk = 0.0
+        if v <= 1e-9 and vn <= 1e-9:
+            acc = 0.0
+            vn = 0.0
+        vm = 0.5 * (v + vn)
+        # ---- operating points at the step-mean speed
+        sf = axle_slip(ff, p[AX_F + A_MU] * fzf, maps.slip_ratio_f, maps.slip_f)
+        sr = axle_slip(fr, p[AX_R + A_MU] * fzr, maps.slip_ratio_r, maps.slip_r)
+        vwf = vm * (1.0 + sf) if ff >= 0 else vm * (1.0 - sf)
+        vwr = vm * (1.0 + sr) if fr >= 0 else vm * (1.0 - sr)
+        tmf, wmf, pmf, lmf, lif, pdf = operating_point(p, AX_F, ff, vwf, maps.loss_x_f, maps.loss_y_f,
+                                                       maps.loss_z_f, maps.inv_x_f, maps.inv_y_f, maps.inv_z_f, clamp)
+        tmr, wmr, pmr, lmr, lir, pdr = operating_point(p, AX_R, fr, vwr, maps.loss_x_r, maps.loss_y_r,
+                                                       maps.loss_z_r, maps.inv_x_r, maps.inv_y_r, maps.inv_z_r, clamp)
+        ltf = pmf - ff * vwf
+        ltr = pmr - fr * vwr
+        lslip = ff * (vwf - vm) + fr * (vwr - vm)
+        # ---- battery
+        p_term = pdf + pdr + p_aux
+        ocv, r0, r1, tau1, r2, tau2 = cell_state(maps, soc, t_cell, clamp)
+        vrc = v1 + v2
+        i_cell, over = solve_current(p, ocv, vrc, r0, p_term)
+        if over:
+            cnt[K_ILIM] += 1
+        v_cell = ocv - vrc - r0 * i_cell
+        if p_term > p_dis * (1 + 1e-6) + 1.0 or -p_term > p_chg * (1 + 1e-6) + 1.0:
+            cnt[K_VLIM] += 1
+        p_chem = ocv * i_cell * ncell
+        p_bl = p_chem - v_cell * i_cell * ncell
+        v1 = rc_update(v1, r1, tau1, i_cell, dt)
+        v2 = rc_update(v2, r2, tau2, i_cell, dt)
+        soc -= i_cell * dt / (3600.0 * p[CAP_AH])
+        if i_cell >= 0.0:
+            pulse_used = pulse_update(pulse_used, i_cell, p[I_DIS_C], p[PULSE_S], dt)
+            pulse_chg = pulse_update(pulse_chg, 0.0, p[I_CHG_C], p[PULSE_S], dt)
+        else:
+            pulse_chg = pulse_update(pulse_chg, -i_cell, p[I_CHG_C], p[PULSE_S], dt)
+            pulse_used = pulse_update(pulse_used, 0.0, p[I_DIS_C], p[PULSE_S], dt)
+        t_cell += (p_bl - q_cool) * dt / p[PACK_C]
+        # motor thermal (lumped winding node per axle; losses shared by the axle's motors)
+        t_mf = _motor_temp(p, AX_F, t_mf, lmf, dt)
+        t_mr = _motor_temp(p, AX_R, t_mr, lmr, dt)
+        # ---- energies
+        en[E_CHEM] += p_chem * dt
+        en[E_TERM] += p_term * dt
+        en[E_BLOSS] += p_bl * dt
+        en[E_INV] += (lif + lir) * dt
+        en[E_MOT] += (lmf + lmr) * dt
+        en[E_TR] += (ltf + ltr) * dt
+        en[E_SLIP] += lslip * dt
+        en[E_BRK] += f_brk * vm * dt
+        en[E_DRAG] += drag * vm * dt
+        en[E_ROLL] += roll * vm * dt
+        en[E_GRADE] += fgrade * vm * dt
+        en[E_AUX] += p_aux * dt
+        en[E_DCDC] += dcdc_loss * dt
+        en[E_CHIL] += p_chil * dt
+        pw = (ff + fr) * vm
+        if pw > 0:
+            en[E_WPOS] += pw * dt
+        else:
+            en[E_WNEG] += pw * dt
+        if pdf + pdr > 0:
+            en[E_INVPOS] += (pdf + pdr) * dt
+        if ff > 0:
+            en[E_TQF] += ff * p[AX_F + A_R] * dt
+        if fr > 0:
+            en[E_TQR] += fr * p[AX_R + A_R] * dt
+        # ---- record
+        if k % record_every == 0:
+            vref_rec = vref_now if mode == MODE_TRACE else 0.0
+            fdem_rec = f_dem if f_dem < 1e11 else -1.0
+            _record(tr, rec, t, v, x, acc, vref_rec, fdem_rec,
+                    ff, fr, sf, sr, fzf, fzr, tmf, tmr, wmf, wmr, lmf, lmr, lif, lir, ltf, ltr, lslip, pmf, pmr,
+                    i_cell * p[NP], v_cell * p[NS], soc, t_cell, t_mf, t_mr, p_term, p_bl, p_aux, dcdc_loss,
+                    f_brk * vm, p_dis, p_chg, limiter)
+            rec += 1
+        x += vm * dt
+        v = vn
+        a_prev = acc
+        done = k + 1
+        if mode == MODE_WOT:
+            if acc < 0.005:
+                stall += 1
+            else:
+                stall = 0
+            if (v >= stop_speed or stall * dt > 1.0) and x >= stop_dist:
+                break
+    # final sample: the state after the last step
+    tr[rec, C_T] = done * dt
+    tr[rec, C_V] = v
+    tr[rec, C_X] = x
+    tr[rec, C_SOC] = soc
+    tr[rec, C_TC] = t_cell
+    tr[rec, C_TMOTF] = t_mf
+    tr[rec, C_TMOTR] = t_mr
+    tr[rec, C_LIM] = -1
+    if rec > 0:
+        tr[rec, C_VB] = tr[rec - 1, C_VB]
+        tr[rec, C_VREF] = tr[rec - 1, C_VREF]
+    rec += 1
+    en[E_KE] = 0.5 * m_eq * v * v - ke0
+    return tr[:rec], en, cnt, done
+
+
+@njit(cache=True)
+def _motor_temp(p, a, temp, loss_axle, dt):
+    if p[a + A_DRIVE] < 0.5:
+        return temp
+    n = p[a + A_NMOT]
+    c = p[a + A_MC]
+    r = p[a + A_MR]
+    return temp + (loss_axle / n - (temp - p[EDU_T]) / r) * dt / c
+
+
+@njit(cache=True)
+def _record(tr, i, t, v, x, a, vref, fdem, ff, fr, sf, sr, fzf, fzr, tmf, tmr, wmf, wmr, lmf, lmr, lif, lir,
+            ltf, ltr, lslip, pmf, pmr, ib, vb, soc, tc, tmotf, tmotr, pb, pbl, paux, dcdc, pbrk, pdmax, pcmax, lim):
+    tr[i, C_T] = t
+    tr[i, C_V] = v
+    tr[i, C_X] = x
+    tr[i, C_A] = a
+    tr[i, C_VREF] = vref
+    tr[i, C_FDEM] = fdem
+    tr[i, C_FXF] = ff
+    tr[i, C_FXR] = fr
+    tr[i, C_SF] = sf
+    tr[i, C_SR] = sr
+    tr[i, C_FZF] = fzf
+    tr[i, C_FZR] = fzr
+    tr[i, C_TMF] = tmf
+    tr[i, C_TMR] = tmr
+    tr[i, C_WMF] = wmf * TO_RPM
+    tr[i, C_WMR] = wmr * TO_RPM
+    tr[i, C_LMF] = lmf
+    tr[i, C_LMR] = lmr
+    tr[i, C_LIF] = lif
+    tr[i, C_LIR] = lir
+    tr[i, C_LTF] = ltf
+    tr[i, C_LTR] = ltr
+    tr[i, C_LSLIP] = lslip
+    tr[i, C_PMF] = pmf
+    tr[i, C_PMR] = pmr
+    tr[i, C_I] = ib
+    tr[i, C_VB] = vb
+    tr[i, C_SOC] = soc
+    tr[i, C_TC] = tc
+    tr[i, C_TMOTF] = tmotf
+    tr[i, C_TMOTR] = tmotr
+    tr[i, C_PB] = pb
+    tr[i, C_PBL] = pbl
+    tr[i, C_PAUX] = paux
+    tr[i, C_DCDC] = dcdc
+    tr[i, C_PBRK] = pbrk
+    tr[i, C_PDMAX] = pdmax
+    tr[i, C_PCMAX] = pcmax
+    tr[i, C_LIM] = lim
+
+
+@njit(cache=True)
+def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
+    """Steady-state capability: the largest net tractive force at speed v (battery-power
+    limited, acceleration zero) and its limiter code. Used by top speed and gradeability."""
+    clamp = np.zeros(1, np.int64)
+    ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr = capability(
+        p, maps, v, grade, 0.0, soc, t_cell, 0.0, t_mot, t_mot, 0.0, 0.0, clamp)
+    p_aux, _, _, _ = aux_power(p, t_cell)
+    ff, fr = split_drive(p, ff_max + fr_max, ff_max, fr_max)
+    lim = 1 if (limf == 1 or limr == 1) else 2
+    if ff_max + fr_max <= 0:
+        lim = 4
+    p_avail = max(p_dis - p_aux, 0.0)
+    pdc = axle_dc_power(p, maps, ff, fr, v, fzf, fzr)
+    if pdc > p_avail and ff + fr > 0:
+        lo = 0.0
+        hi = 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if axle_dc_power(p, maps, ff * mid, fr * mid, v, fzf, fzr) > p_avail:
+                hi = mid
+            else:
+                lo = mid
+        ff *= lo
+        fr *= lo
+        lim = 3
+    return ff + fr, lim
+
+
+# charging ----------------------------------------------------------------------------
+@njit(cache=True)
+def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
+    """Charge from soc0 to soc1. dc=1: DC station (power curve, station limit), dc=0: AC on-board charger.
+
+    Returns (time [s], grid energy [J], chemical energy stored [J], charger loss [J], battery loss [J],
+    aux energy [J], trace (t, soc, power at battery [W], current [A], voltage [V], cell temp [°C])).
+    """
+    clamp = np.zeros(1, np.int64)
+    soc = soc0
+    t_cell = t0
+    v1 = 0.0
+    v2 = 0.0
+    ncell = p[NS] * p[NP]
+    e_grid = 0.0
+    e_chem = 0.0
+    e_chg = 0.0
+    e_bl = 0.0
+    e_aux = 0.0
+    tr = np.zeros((max_steps + 1, 6))
+    k = 0
+    pulse_used = 0.0
+    while soc < soc1 and k < max_steps:
+        ocv, r0, r1, tau1, r2, tau2 = cell_state(maps, soc, t_cell, clamp)
+        i_dis, i_chg = current_limits(p, soc, t_cell, pulse_used, p[PULSE_S])
+        _, p_chg_max, _, _ = power_limits(p, ocv, v1 + v2, r0, i_dis, i_chg)
+        p_aux, _, _, q_cool = aux_power(p, t_cell)
+        if dc == 1:
+            eff = p[DC_EFF]
+            p_in_max = min(p[DC_PMAX], interp1(maps.dc_soc, maps.dc_power_w, soc, clamp))
+        else:
+            eff = p[AC_EFF]
+            p_in_max = p[AC_PMAX]
+        p_dc_out = p_in_max * eff  # at the DC line
+        p_bat = min(p_dc_out - p_aux, p_chg_max)  # into the battery terminals
+        if p_bat <= 0:
+            break
+        p_line = p_bat + p_aux
+        p_in = p_line / eff
+        i_cell, _ = solve_current(p, ocv, v1 + v2, r0, -p_bat)
+        v_cell = ocv - v1 - v2 - r0 * i_cell
+        p_chem = -ocv * i_cell * ncell
+        p_bl = p_bat - p_chem
+        tr[k, 0] = k * dt
+        tr[k, 1] = soc
+        tr[k, 2] = p_bat
+        tr[k, 3] = i_cell * p[NP]
+        tr[k, 4] = v_cell * p[NS]
+        tr[k, 5] = t_cell
+        e_grid += p_in * dt
+        e_chem += p_chem * dt
+        e_chg += (p_in - p_line) * dt
+        e_bl += p_bl * dt
+        e_aux += p_aux * dt
+        v1 = rc_update(v1, r1, tau1, i_cell, dt)
+        v2 = rc_update(v2, r2, tau2, i_cell, dt)
+        soc -= i_cell * dt / (3600.0 * p[CAP_AH])
+        t_cell += (p_bl - q_cool) * dt / p[PACK_C]
+        pulse_used = pulse_update(pulse_used, -i_cell, p[I_CHG_C], p[PULSE_S], dt)
+        k += 1
+    tr[k, 0] = k * dt
+    tr[k, 1] = soc
+    tr[k, 5] = t_cell
+    return k * dt, e_grid, e_chem, e_chg, e_bl, e_aux, tr[: k + 1]

@@ -1,0 +1,270 @@
+"""Schema of a vehicle definition.
+
+Every field is SI with its unit in its name (see ``docs/MODEL.md``, "Unit suffixes").
+Models are frozen pydantic records with ``extra="forbid"`` so an unknown key is an
+error (the loader turns it into a message with a "did you mean" suggestion).
+
+Maps are given inline as tables or generated from a few datasheet numbers
+(``bevtarget.components.maps``). A map is a ``Map1D`` or ``Map2D`` with named,
+unit-suffixed axes.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+# --------------------------------------------------------------------------- maps
+class Map1D(Strict):
+    """y(x) on a strictly increasing axis; lookups clamp to the axis ends."""
+
+    x_name: str = Field(description="axis name with unit suffix, e.g. soc")
+    y_name: str
+    x: list[float] = Field(min_length=2)
+    y: list[float] = Field(min_length=2)
+
+    @model_validator(mode="after")
+    def _check(self) -> Map1D:
+        if len(self.x) != len(self.y):
+            raise ValueError(f"x has {len(self.x)} points but y has {len(self.y)}")
+        if any(b <= a for a, b in zip(self.x, self.x[1:], strict=False)):
+            raise ValueError(f"axis {self.x_name} must be strictly increasing")
+        return self
+
+
+class Map2D(Strict):
+    """z(x, y) on a rectangular grid; ``z[i][j]`` belongs to ``x[i]``, ``y[j]``."""
+
+    x_name: str
+    y_name: str
+    z_name: str
+    x: list[float] = Field(min_length=2)
+    y: list[float] = Field(min_length=2)
+    z: list[list[float]]
+
+    @model_validator(mode="after")
+    def _check(self) -> Map2D:
+        if len(self.z) != len(self.x) or any(len(r) != len(self.y) for r in self.z):
+            raise ValueError(
+                f"z must have {len(self.x)} rows ({self.x_name}) of {len(self.y)} values ({self.y_name})"
+            )
+        for name, ax in ((self.x_name, self.x), (self.y_name, self.y)):
+            if any(b <= a for a, b in zip(ax, ax[1:], strict=False)):
+                raise ValueError(f"axis {name} must be strictly increasing")
+        return self
+
+
+# --------------------------------------------------------------------------- body
+class Body(Strict):
+    curb_mass_kg: float = Field(gt=300, le=10000, description="curb (empty) mass, EU definition without driver")
+    driver_mass_kg: float = Field(75.0, ge=0, le=300, description="added for every driving test (test mass = curb + driver + payload)")
+    payload_kg: float = Field(0.0, ge=0, le=3000, description="extra test load, e.g. WLTP's 15 % of max payload")
+    drag_coefficient: float = Field(gt=0.05, lt=1.5, description="Cx [-]")
+    frontal_area_m2: float = Field(gt=0.5, lt=10)
+    cg_height_m: float = Field(gt=0.1, lt=2.0)
+    wheelbase_m: float = Field(gt=1.5, lt=6.0)
+    front_weight_fraction: float = Field(gt=0.2, lt=0.8, description="static front axle load / total")
+    wheel_inertia_kgm2: float = Field(1.2, ge=0, le=10, description="per wheel, tire + rim + hub + brake disc")
+    air_density_kg_per_m3: float = Field(1.204, gt=0.5, lt=1.6, description="ambient air (20 °C, 1013 hPa)")
+    ambient_temp_c: float = Field(23.0, ge=-40, le=55)
+
+
+class SlipCurve(Strict):
+    """Simplified Pacejka magic formula Fx/(mu Fz) = sin(C atan(B s - E (B s - atan(B s)))).
+
+    Defaults B=10, C=1.9, E=0.97: the usual dry-asphalt set (e.g. MATLAB/Simscape
+    "Tire (Magic Formula)" dry tarmac constants; Pacejka 2012 ch. 4 for the form).
+    """
+
+    b: float = Field(10.0, gt=1, lt=50, description="stiffness factor B [-]")
+    c: float = Field(1.9, gt=1, lt=2.5, description="shape factor C [-]")
+    e: float = Field(0.97, ge=-2, le=1, description="curvature factor E [-]")
+
+
+class Tire(Strict):
+    size: str = Field(description="ISO/ETRTO code such as 225/45R18")
+    rolling_radius_m: float | None = Field(None, gt=0.15, lt=0.7, description="override of the radius derived from size")
+    rolling_resistance_kg_per_t: float = Field(gt=2, lt=30, description="rolling resistance coefficient, kg of force per tonne")
+    friction_coefficient: float = Field(gt=0.1, lt=2.0, description="peak longitudinal friction mu [-]")
+    slip_curve: SlipCurve = SlipCurve()
+
+
+# --------------------------------------------------------------------------- drive unit
+class Motor(Strict):
+    name: str = "motor"
+    peak_torque_nm: float = Field(gt=1, le=5000)
+    peak_power_w: float = Field(gt=1000, le=2e6)
+    max_speed_rpm: float = Field(gt=1000, le=40000)
+    continuous_power_w: float | None = Field(None, gt=0, description="for the thermal model; default 50 % of peak")
+    peak_efficiency: float = Field(0.96, gt=0.7, lt=0.995, description="used to generate the loss map when none is given")
+    no_load_loss_fraction: float = Field(0.004, ge=0, le=0.05, description="spin loss at base speed, zero torque, / peak power (map generation)")
+    loss_map: Map2D | None = Field(None, description="x=speed_rpm, y=torque_nm (>=0, mirrored for regen), z=loss_w")
+    regen_torque_fraction: float = Field(1.0, ge=0, le=1.0, description="generating envelope / motoring envelope")
+    mass_kg: float = Field(gt=1, le=500)
+    heat_capacity_j_per_k: float | None = Field(None, gt=0, description="default: 180 J/K per kg (active part ~40 % of the mass at 450 J/(kg K))")
+    thermal_resistance_k_per_w: float | None = Field(None, gt=0, description="winding to coolant; default from continuous power")
+    derate_start_c: float = Field(150.0, gt=40, lt=250, description="winding temperature where torque derating begins")
+    derate_end_c: float = Field(180.0, gt=40, lt=260, description="temperature at which torque reaches derate_min_fraction")
+    derate_min_fraction: float = Field(0.3, ge=0, le=1)
+    rotor_inertia_kgm2: float = Field(0.03, ge=0, le=2)
+
+    @model_validator(mode="after")
+    def _check(self) -> Motor:
+        if self.derate_end_c <= self.derate_start_c:
+            raise ValueError("derate_end_c must be above derate_start_c")
+        base_rpm = self.peak_power_w / self.peak_torque_nm * 60 / (2 * 3.141592653589793)
+        if base_rpm >= self.max_speed_rpm:
+            raise ValueError(
+                f"base speed peak_power_w/peak_torque_nm = {base_rpm:.0f} rpm must be below max_speed_rpm ({self.max_speed_rpm:.0f})"
+            )
+        return self
+
+
+class Inverter(Strict):
+    name: str = "inverter"
+    peak_efficiency: float = Field(0.98, gt=0.8, lt=0.999, description="efficiency at the rated point (peak torque, base speed), map generation")
+    efficiency_map: Map2D | None = Field(None, description="x=speed_rpm, y=torque_nm (>=0), z=efficiency [-]")
+    mass_kg: float = Field(10.0, ge=0, le=200)
+
+
+class Transmission(Strict):
+    name: str = "transmission"
+    ratio: float = Field(gt=1.0, lt=30.0, description="motor speed / wheel speed")
+    efficiency: float = Field(0.975, gt=0.8, le=1.0, description="torque efficiency of the meshes")
+    drag_torque_nm: float = Field(0.3, ge=0, le=20, description="spin loss referred to the input shaft")
+    max_input_torque_nm: float = Field(gt=1, le=5000)
+    max_input_speed_rpm: float = Field(gt=1000, le=40000)
+    mass_kg: float = Field(25.0, ge=0, le=300)
+
+
+class DriveUnit(Strict):
+    motor: Motor
+    inverter: Inverter = Inverter()
+    transmission: Transmission
+    motor_count: int = Field(1, ge=1, le=2, description="identical motors on this axle (each with its own inverter and gear)")
+
+
+class Axle(Strict):
+    tire: Tire
+    drive: DriveUnit | None = None
+    brake_max_torque_nm: float = Field(4000.0, gt=0, le=20000, description="friction brake, whole axle")
+
+
+# --------------------------------------------------------------------------- battery
+class Cell(Strict):
+    name: str = "cell"
+    capacity_ah: float = Field(gt=0.1, le=500)
+    nominal_voltage_v: float = Field(gt=1.0, lt=5.0)
+    min_voltage_v: float = Field(gt=1.0, lt=5.0)
+    max_voltage_v: float = Field(gt=1.0, lt=5.0)
+    max_continuous_discharge_a: float = Field(gt=0)
+    max_pulse_discharge_a: float = Field(gt=0)
+    max_continuous_charge_a: float = Field(gt=0)
+    max_pulse_charge_a: float = Field(gt=0)
+    pulse_duration_s: float = Field(10.0, gt=0, le=600)
+    mass_kg: float = Field(gt=0.005, le=10)
+    specific_heat_j_per_kgk: float = Field(1000.0, gt=100, lt=3000)
+    dc_resistance_ohm: float = Field(gt=1e-5, lt=1.0, description="R0 at 25 °C, 50 % SoC (datasheet AC/DC IR)")
+    ocv: Map1D | None = Field(None, description="x=soc [0..1], y=ocv_v; default: generic NMC curve scaled to the voltage window")
+    r0: Map2D | None = Field(None, description="x=soc, y=temp_c, z=r0_ohm; default generated from dc_resistance_ohm")
+    r1: Map2D | None = None
+    tau1: Map2D | None = Field(None, description="z=tau1_s")
+    r2: Map2D | None = None
+    tau2: Map2D | None = None
+    r1_fraction: float = Field(0.6, ge=0, le=5, description="default R1 = r1_fraction x R0")
+    tau1_s: float = Field(20.0, gt=0.01, le=3600)
+    temp_min_c: float = Field(-20.0, ge=-40, le=20)
+    temp_derate_c: float = Field(50.0, ge=20, le=70, description="current derating starts")
+    temp_max_c: float = Field(60.0, ge=25, le=80, description="current limit reaches zero")
+
+    @model_validator(mode="after")
+    def _check(self) -> Cell:
+        if not self.min_voltage_v < self.nominal_voltage_v < self.max_voltage_v:
+            raise ValueError("need min_voltage_v < nominal_voltage_v < max_voltage_v")
+        if self.max_pulse_discharge_a < self.max_continuous_discharge_a:
+            raise ValueError("max_pulse_discharge_a must be >= max_continuous_discharge_a")
+        if self.max_pulse_charge_a < self.max_continuous_charge_a:
+            raise ValueError("max_pulse_charge_a must be >= max_continuous_charge_a")
+        if self.temp_max_c <= self.temp_derate_c:
+            raise ValueError("temp_max_c must be above temp_derate_c")
+        return self
+
+
+class Pack(Strict):
+    cells_series: int = Field(ge=10, le=400)
+    cells_parallel: int = Field(ge=1, le=200)
+    soc_min: float = Field(0.03, ge=0, lt=0.5, description="usable window lower bound")
+    soc_max: float = Field(0.97, gt=0.5, le=1.0, description="usable window upper bound")
+    overhead_mass_fraction: float = Field(0.45, ge=0, le=2.0, description="pack mass = cells mass x (1 + fraction)")
+    thermal_resistance_k_per_w: float = Field(0.02, gt=0, le=10, description="pack (all cells) to coolant")
+    initial_temp_c: float | None = Field(None, ge=-30, le=60, description="default: ambient")
+
+
+class Battery(Strict):
+    cell: Cell
+    pack: Pack
+
+
+# --------------------------------------------------------------------------- rest
+class Auxiliaries(Strict):
+    hv_load_w: float = Field(0.0, ge=0, le=20000, description="HV loads on the DC line (e.g. HVAC compressor)")
+    lv_load_w: float = Field(300.0, ge=0, le=5000, description="12 V loads behind the DCDC")
+    dcdc_efficiency: float = Field(0.93, gt=0.5, le=1.0)
+
+
+class Charger(Strict):
+    ac_power_max_w: float = Field(11000.0, gt=500, le=50000, description="grid-side limit of the on-board charger")
+    ac_efficiency: float = Field(0.92, gt=0.5, le=1.0)
+    dc_power_max_w: float = Field(150000.0, gt=1000, le=1e6, description="charging station limit (vehicle inlet)")
+    dc_efficiency: float = Field(0.985, gt=0.5, le=1.0, description="inlet to battery (cables, contactors)")
+    dc_power_curve: Map1D | None = Field(None, description="x=soc, y=power_w: vehicle's DC acceptance curve")
+    charge_temp_c: float = Field(25.0, ge=-20, le=50, description="ambient and initial pack temperature for charging")
+
+
+class Thermal(Strict):
+    battery_coolant_setpoint_c: float = Field(25.0, ge=0, le=50)
+    battery_cooling_max_w: float = Field(6000.0, ge=0, le=50000, description="chiller capacity")
+    chiller_cop: float = Field(2.5, gt=0.5, le=10)
+    edu_coolant_temp_c: float = Field(50.0, ge=0, le=90, description="motor/inverter loop inlet temperature")
+    pump_power_w: float = Field(60.0, ge=0, le=2000, description="both loops, electric, on the 12 V side")
+
+
+class Control(Strict):
+    torque_split: Literal["fixed", "capability"] = Field(
+        "fixed", description="fixed: front_torque_share of the demand; capability: in proportion to each axle's available force"
+    )
+    front_torque_share: float = Field(0.5, ge=0, le=1, description="share of wheel force demand to the front axle")
+    regen_max_power_w: float = Field(150000.0, ge=0, le=1e6)
+    regen_fade_speed_mps: float = Field(1.5, ge=0, le=10, description="regen fades linearly to zero below this speed")
+    regen_brake_share_front: float = Field(0.6, ge=0, le=1, description="friction brake balance (front share)")
+    traction_control: bool = True
+    slip_target: float = Field(0.12, gt=0.01, lt=0.5, description="traction control keeps slip below this")
+    speed_governor_kmh: float | None = Field(None, gt=30, lt=500)
+    driver_kp: float = Field(0.5, ge=0, le=20, description="driver PI proportional gain [1/s]: force = test mass x (kp e + ki ∫e dt); kp dt is capped at 0.8")
+    driver_ki: float = Field(0.05, ge=0, le=20, description="driver PI integral gain [1/s²]")
+
+
+class Vehicle(Strict):
+    name: str = Field(min_length=1, max_length=120)
+    description: str = ""
+    sources: dict[str, str] = Field(default_factory=dict, description="field path -> where its value comes from")
+    body: Body
+    front: Axle
+    rear: Axle
+    battery: Battery
+    auxiliaries: Auxiliaries = Auxiliaries()
+    charger: Charger = Charger()
+    thermal: Thermal = Thermal()
+    control: Control = Control()
+
+    @model_validator(mode="after")
+    def _check(self) -> Vehicle:
+        if self.front.drive is None and self.rear.drive is None:
+            raise ValueError("at least one axle needs a drive unit (front.drive or rear.drive)")
+        return self
