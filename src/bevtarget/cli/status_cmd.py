@@ -52,7 +52,7 @@ def register(app: typer.Typer) -> None:
             print_json(d)
             return
         table = Table(title=f"Status of {st.vehicle_name}", show_lines=False)
-        table.add_column("Figure")
+        table.add_column("Figure", no_wrap=True)
         table.add_column("Value", justify="right")
         table.add_column("Note", overflow="fold")
         df = st.to_frame()

@@ -30,7 +30,7 @@ from bevtarget.vehicle.schema import Cell, Inverter, Map1D, Map2D, Motor
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _locate(ax, q):
     """Index i and weight w so that q ~ ax[i]*(1-w) + ax[i+1]*w; clamped flag."""
     n = ax.shape[0]
@@ -49,7 +49,7 @@ def _locate(ax, q):
     return lo, (q - ax[lo]) / (ax[lo + 1] - ax[lo]), False
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def interp1(x, y, q, clamp_count):
     i, w, c = _locate(x, q)
     if c:
@@ -57,7 +57,7 @@ def interp1(x, y, q, clamp_count):
     return y[i] * (1.0 - w) + y[i + 1] * w
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def interp2(x, y, z, qx, qy, clamp_count):
     i, wx, cx = _locate(x, qx)
     j, wy, cy = _locate(y, qy)
@@ -120,7 +120,7 @@ def _motor_loss_map_cached(key: str) -> Map2D:
     W, T = np.meshgrid(speeds, torques, indexing="ij")
     t_n, w_n = T / motor.peak_torque_nm, W / wb
     env = motor_envelope_torque(motor, W)
-    inside = (T <= env + 1e-9) & (W > 0.05 * wmax) & (T > 0.02 * motor.peak_torque_nm)
+    inside = (env + 1e-9 >= T) & (0.05 * wmax < W) & (0.02 * motor.peak_torque_nm < T)
     pmech = T * W
     target = motor.peak_efficiency
     lo, hi = 1e-5, 2.0

@@ -24,7 +24,7 @@ MPH = 0.44704
 class Settings:
     dt_s: float = 0.01
     end_speed_kmh: float = 300.0
-    max_time_s: float = 90.0
+    max_time_s: float = 60.0
     soc_start: float | None = None  # displayed SoC; None = full
 
 

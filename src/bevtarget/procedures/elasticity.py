@@ -1,8 +1,8 @@
 """Elasticity: wide-open throttle from a steady speed v1 to v2.
 
 Each pair is its own run starting at v1 (thermal state at ambient, battery full), so
-the time does not include a standing start. Pairs the car cannot reach are None with
-the reason.
+the time does not include a standing start. Pairs above the top speed (the steady-state
+force balance of ``top_speed``) are None with the reason, without a run.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bevtarget.procedures.base import Result, not_reached
+from bevtarget.procedures.top_speed import reachable
 from bevtarget.sim.compile import CompiledVehicle
 from bevtarget.sim.run import crossing_time, run_wot
 
@@ -20,7 +21,7 @@ DEFAULT_PAIRS_KMH = ((80, 120), (100, 140), (100, 200), (40, 70), (60, 130), (80
 class Settings:
     pairs_kmh: tuple[tuple[float, float], ...] = DEFAULT_PAIRS_KMH
     dt_s: float = 0.02
-    max_time_s: float = 90.0
+    max_time_s: float = 40.0
 
 
 def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
@@ -30,6 +31,9 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     audits = {}
     for v1, v2 in settings.pairs_kmh:
         key = f"t_{int(v1)}_{int(v2)}kmh_s"
+        if not reachable(cv, v2 / 3.6):
+            not_reached(figures, reasons, key, f"not reached: {v2:g} km/h is above the top speed")
+            continue
         r = run_wot(cv, v0_mps=v1 / 3.6, stop_speed_mps=v2 / 3.6, dt_s=settings.dt_s, max_time_s=settings.max_time_s,
                     name=f"WOT {v1:g}-{v2:g} km/h")
         t = crossing_time(r.trace["time_s"], r.trace["speed_mps"], v2 / 3.6)

@@ -28,8 +28,8 @@ from bevtarget.sim.run import initial_soc, run_cycle
 class Settings:
     hold_speed_kmh: float = 50.0
     hold_duration_s: float = 600.0
-    dt_s: float = 1.0
-    iterations: int = 10
+    dt_s: float = 2.0  # constant speed: thermal time constants are minutes
+    iterations: int = 8  # bisection: grade resolution = launch grade / 2^8
 
 
 def launch_margin(cv: CompiledVehicle, grade: float) -> float:

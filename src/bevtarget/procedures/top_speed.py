@@ -28,6 +28,11 @@ class Settings:
     max_kmh: float = 500.0
 
 
+def reachable(cv: CompiledVehicle, v_mps: float) -> bool:
+    """True when the largest tractive force at v still exceeds the flat road load (full battery)."""
+    return _net(cv, v_mps, initial_soc(cv, None), cv.p[L.T_AMB])[0] > 0
+
+
 def _net(cv: CompiledVehicle, v: float, soc: float, tc: float) -> tuple[float, int]:
     f, lim = K.max_drive_force(cv.p, cv.maps, v, 0.0, soc, tc, cv.p[L.EDU_T])
     drag, roll, _ = K.road_loads(cv.p, v, 0.0)
@@ -48,7 +53,7 @@ def speed_limits_kmh(cv: CompiledVehicle) -> dict[str, float]:
 def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     soc = initial_soc(cv, None)
     tc = cv.p[L.T_AMB]
-    vs = np.arange(1.0, settings.max_kmh + 1.0, 1.0) / 3.6
+    vs = np.arange(1.0, settings.max_kmh + 5.0, 5.0) / 3.6
     nets = np.array([_net(cv, v, soc, tc)[0] for v in vs])
     pos = np.nonzero(nets > 0)[0]
     if pos.size == 0:

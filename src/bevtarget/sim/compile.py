@@ -22,7 +22,7 @@ from bevtarget.components.maps import (
     map2d_arrays,
     motor_loss_map,
 )
-from bevtarget.components.tire import rolling_radius_m, slip_table
+from bevtarget.components.tire import force_ratio_at, rolling_radius_m, slip_table
 from bevtarget.sim import layout as L
 from bevtarget.vehicle.schema import Axle, Motor, Vehicle
 
@@ -75,8 +75,10 @@ def motor_thermal(m: Motor, coolant_c: float) -> tuple[float, float]:
 def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], tuple]:
     r = rolling_radius_m(ax.tire)
     vals = dict.fromkeys(L._AXLE, 0.0)
+    tc = v.control.slip_target if v.control.traction_control else 1.0
     vals.update(r_wheel_m=r, mu=ax.tire.friction_coefficient, brake_t_max_nm=ax.brake_max_torque_nm, eta_tr=1.0,
-                gear=1.0, n_motor=1.0, derate_end_c=1.0)
+                gear=1.0, n_motor=1.0, derate_end_c=1.0,
+                tc_force_ratio=force_ratio_at(tc, ax.tire.slip_curve) if v.control.traction_control else 1.0)
     dummy = (np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.zeros((2, 2)))
     maps: tuple = dummy + (np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.ones((2, 2)))
     if ax.drive is not None:

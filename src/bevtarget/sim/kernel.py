@@ -22,21 +22,27 @@ import math
 import numpy as np
 from numba import njit
 
-from bevtarget.components.battery import cell_state, current_limits, power_limits, pulse_update, rc_update, solve_current
+from bevtarget.components.battery import (
+    cell_state,
+    current_limits,
+    power_limits,
+    pulse_update,
+    rc_update,
+    solve_current,
+)
 from bevtarget.components.drive import axle_slip, max_wheel_force, operating_point
 from bevtarget.components.maps import interp1
 from bevtarget.sim.layout import (
-    AC_EFF,
-    AC_PMAX,
-    DC_EFF,
-    DC_PMAX,
-    A_BRAKE,
     A_DRIVE,
     A_MC,
     A_MR,
     A_MU,
     A_NMOT,
+    A_PPK,
     A_R,
+    A_TCR,
+    AC_EFF,
+    AC_PMAX,
     AX_F,
     AX_R,
     BAT_COOL_MAX,
@@ -85,6 +91,8 @@ from bevtarget.sim.layout import (
     CDA,
     CGH,
     COP,
+    DC_EFF,
+    DC_PMAX,
     DCDC_EFF,
     E_AUX,
     E_BLOSS,
@@ -132,10 +140,7 @@ from bevtarget.sim.layout import (
     REGEN_PMAX,
     RHO,
     ROLL,
-    SLIP_TGT,
     SPLIT_CAP,
-    T_AMB,
-    TC_ON,
     WB,
     WF,
 )
@@ -146,7 +151,7 @@ MODE_WOT = 1
 TO_RPM = 60.0 / (2.0 * math.pi)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def road_loads(p, v, grade):
     """(aero drag, rolling resistance, grade force) [N] at speed v [m/s], grade tan(theta)."""
     th = math.atan(grade)
@@ -156,7 +161,7 @@ def road_loads(p, v, grade):
     return drag, roll, m * G * math.sin(th)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def normal_loads(p, grade, accel, drag):
     """Axle normal loads [N] with longitudinal load transfer (drag taken at CG height)."""
     th = math.atan(grade)
@@ -170,32 +175,12 @@ def normal_loads(p, grade, accel, drag):
     return fzf, fzr
 
 
-@njit(cache=True)
-def traction_cap(p, a, fz, maps_ratio, regen):
-    """Largest force the axle's tires transmit; traction control holds the slip target."""
-    mu_fz = p[a + A_MU] * fz
-    if p[TC_ON] > 0.5 and not regen:
-        from_tab = maps_ratio
-        # force ratio at the target slip (table is ratio vs slip; find ratio for slip)
-        n = from_tab[0].shape[0]
-        ratios = from_tab[0]
-        slips = from_tab[1]
-        s = p[SLIP_TGT]
-        if s >= slips[n - 1]:
-            return mu_fz * ratios[n - 1]
-        for i in range(n - 1):
-            if slips[i + 1] >= s:
-                w = (s - slips[i]) / (slips[i + 1] - slips[i])
-                return mu_fz * (ratios[i] + w * (ratios[i + 1] - ratios[i]))
-    return mu_fz
-
-
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pulse_used, pulse_chg, clamp):
     """Everything the VCU needs to settle a request at speed v.
 
     Returns (F max front, F max rear, limiter codes front/rear, P discharge max, P charge max,
-    Fz front, Fz rear, regen F max front, regen F max rear, aux power).
+    Fz front, Fz rear, regen F max front, regen F max rear, and the cell's OCV, R0, R1, tau1, R2, tau2).
     """
     drag, roll, fgrade = road_loads(p, v, grade)
     fzf, fzr = normal_loads(p, grade, accel, drag)
@@ -205,21 +190,21 @@ def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pul
     p_dis, p_chg, _, _ = power_limits(p, ocv, vrc, r0, i_dis, i_chg)
     mf = max_wheel_force(p, AX_F, v, t_mot_f, False)
     mr = max_wheel_force(p, AX_R, v, t_mot_r, False)
-    tf = traction_cap(p, AX_F, fzf, (maps.slip_ratio_f, maps.slip_f), False) if p[AX_F + A_DRIVE] > 0.5 else 0.0
-    tr = traction_cap(p, AX_R, fzr, (maps.slip_ratio_r, maps.slip_r), False) if p[AX_R + A_DRIVE] > 0.5 else 0.0
+    # traction: mu Fz, times the force ratio at the traction-control slip target (1 without TC)
+    tf = p[AX_F + A_MU] * fzf * p[AX_F + A_TCR] if p[AX_F + A_DRIVE] > 0.5 else 0.0
+    tr = p[AX_R + A_MU] * fzr * p[AX_R + A_TCR] if p[AX_R + A_DRIVE] > 0.5 else 0.0
     limf = 1 if tf < mf else 2
     limr = 1 if tr < mr else 2
     ff = min(mf, tf)
     fr = min(mr, tr)
     rgf = min(max_wheel_force(p, AX_F, v, t_mot_f, True), p[AX_F + A_MU] * fzf)
     rgr = min(max_wheel_force(p, AX_R, v, t_mot_r, True), p[AX_R + A_MU] * fzr)
-    return ff, fr, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr
+    return ff, fr, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr, ocv, r0, r1, tau1, r2, tau2
 
 
-@njit(cache=True)
-def axle_dc_power(p, maps, ff, fr, v, fzf, fzr):
+@njit(cache=True, fastmath=True)
+def axle_dc_power(p, maps, ff, fr, v, fzf, fzr, clamp):
     """DC power of both axles for wheel forces ff, fr at vehicle speed v, tire slip included."""
-    clamp = np.zeros(1, np.int64)
     sf = axle_slip(ff, p[AX_F + A_MU] * fzf, maps.slip_ratio_f, maps.slip_f)
     sr = axle_slip(fr, p[AX_R + A_MU] * fzr, maps.slip_ratio_r, maps.slip_r)
     vwf = v * (1.0 + sf) if ff >= 0 else v * (1.0 - sf)
@@ -231,7 +216,7 @@ def axle_dc_power(p, maps, ff, fr, v, fzf, fzr):
     return pf + pr
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def split_drive(p, f_dem, ff_max, fr_max):
     """Settle a positive demand between the axles; the remainder goes to the other axle."""
     if p[SPLIT_CAP] > 0.5:
@@ -250,7 +235,7 @@ def split_drive(p, f_dem, ff_max, fr_max):
     return ff, fr
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def aux_power(p, t_cell):
     """(HV-side auxiliary power, DCDC loss, chiller electric power, chiller heat) [W]."""
     lv = p[LV_LOAD] + p[PUMP_W]
@@ -262,7 +247,7 @@ def aux_power(p, t_cell):
     return p[HV_LOAD] + dcdc_in + chil, dcdc_in - lv, chil, q
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc0, t_cell0, t_mot0,
              stop_speed, stop_dist, record_every):
     """Run one driving procedure. Returns (trace, energy [J], counters, steps done).
@@ -272,7 +257,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     acceleration stays below 0.005 m/s² (limit reached), or n_steps.
     """
     n_rec = n_steps // record_every + 2
-    tr = np.zeros((n_rec, N_CH))
+    tr = np.empty((n_rec, N_CH))
     en = np.zeros(N_E)
     cnt = np.zeros(N_K, np.int64)
     clamp = cnt[K_CLAMP:K_CLAMP + 1]
@@ -286,6 +271,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     v2 = 0.0
     pulse_used = 0.0
     pulse_chg = 0.0
+    s_prev = 1.0
     integ = 0.0
     a_prev = 0.0
     m_eq = p[MASS_EQ]
@@ -295,8 +281,14 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     stall = 0
     done = 0
     ncell = p[NS] * p[NP]
+    p_installed = (p[AX_F + A_PPK] * p[AX_F + A_NMOT] * p[AX_F + A_DRIVE]
+                   + p[AX_R + A_PPK] * p[AX_R + A_NMOT] * p[AX_R + A_DRIVE])
     for k in range(n_steps):
         t = k * dt
+        soc_k = soc  # states at the start of the step (what the trace records)
+        tc_k = t_cell
+        tmf_k = t_mf
+        tmr_k = t_mr
         if mode == MODE_TRACE:
             grade = interp1(ref_time, ref_grade, t, clamp)
             vref_now = interp1(ref_time, ref_speed, t, clamp)
@@ -306,8 +298,9 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             vref_now = 1e9
             vref_next = 1e9
         drag, roll, fgrade = road_loads(p, v, grade)
-        ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr = capability(
-            p, maps, v, grade, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr, pulse_used, pulse_chg, clamp)
+        (ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr,
+         ocv, r0, r1, tau1, r2, tau2) = capability(p, maps, v, grade, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr,
+                                                  pulse_used, pulse_chg, clamp)
         p_aux, dcdc_loss, p_chil, q_cool = aux_power(p, t_cell)
         # ---- driver
         if mode == MODE_TRACE:
@@ -336,30 +329,42 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             p_avail = p_dis - p_aux
             if p_avail < 0:
                 p_avail = 0.0
-            pdc = axle_dc_power(p, maps, ff, fr, v_pred, fzf, fzr)
+            # upper bound of the DC power: 2 x wheel power + 25 % of the installed peak power + 5 kW
+            # (copper loss at peak torque, inverter and gear losses stay well inside it): skip the check
+            if (ff + fr) * v_pred * 2.0 + 0.25 * p_installed + 5000.0 < p_avail:
+                pdc = 0.0
+            else:
+                pdc = axle_dc_power(p, maps, ff, fr, v_pred, fzf, fzr, clamp)
             if pdc > p_avail and ff + fr > 0:
-                # scale the settled forces so that the DC power fits the BMS limit (secant on s)
+                # scale the settled forces so that the DC power fits the BMS limit: secant on the
+                # scale s, warm-started from the last step's scale; a bracket keeps it safe
                 s_lo = 0.0
-                p_lo = axle_dc_power(p, maps, 0.0, 0.0, v_pred, fzf, fzr)
+                p_lo = -1e18
                 s_hi = 1.0
                 p_hi = pdc
-                s = 1.0
-                for _ in range(8):
-                    if p_hi - p_lo <= 1e-9:
-                        break
-                    s = s_lo + (p_avail - p_lo) * (s_hi - s_lo) / (p_hi - p_lo)
-                    s = min(max(s, 0.0), 1.0)
-                    ps = axle_dc_power(p, maps, ff * s, fr * s, v_pred, fzf, fzr)
-                    if abs(ps - p_avail) < 1e-4 * max(p_avail, 1.0):
-                        break
+                s = min(s_prev, 0.999)
+                ps = axle_dc_power(p, maps, ff * s, fr * s, v_pred, fzf, fzr, clamp)
+                sa = 1.0
+                pa = pdc
+                for _ in range(10):
                     if ps > p_avail:
                         s_hi = s
                         p_hi = ps
                     else:
                         s_lo = s
                         p_lo = ps
-                if axle_dc_power(p, maps, ff * s, fr * s, v_pred, fzf, fzr) > p_avail:
+                    if abs(ps - p_avail) < 1e-5 * max(p_avail, 1.0):
+                        break
+                    sn = s + (p_avail - ps) * (sa - s) / (pa - ps) if pa != ps else 0.5 * (s_lo + s_hi)
+                    if sn <= s_lo or sn >= s_hi:
+                        sn = 0.5 * (s_lo + s_hi)
+                    sa = s
+                    pa = ps
+                    s = sn
+                    ps = axle_dc_power(p, maps, ff * s, fr * s, v_pred, fzf, fzr, clamp)
+                if ps > p_avail * (1.0 + 1e-5):
                     s = s_lo
+                s_prev = s
                 ff *= s
                 fr *= s
                 limiter = 3
@@ -390,7 +395,11 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             fr = -rr
             f_brk = need - rf - rr
             # battery must accept the regen (charge limit); secant-free check: shrink if needed
-            pdc = axle_dc_power(p, maps, ff, fr, v_pred, fzf, fzr)
+            # regenerated DC power never exceeds the wheel power: skip the check when that fits
+            if (rf + rr) * v_pred <= p_chg + p_aux:
+                pdc = 0.0
+            else:
+                pdc = axle_dc_power(p, maps, ff, fr, v_pred, fzf, fzr, clamp)
             if -pdc > p_chg + p_aux and pdc < 0:
                 sc = (p_chg + p_aux) / (-pdc)
                 f_brk += (rf + rr) * (1 - sc)
@@ -426,7 +435,6 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
         lslip = ff * (vwf - vm) + fr * (vwr - vm)
         # ---- battery
         p_term = pdf + pdr + p_aux
-        ocv, r0, r1, tau1, r2, tau2 = cell_state(maps, soc, t_cell, clamp)
         vrc = v1 + v2
         i_cell, over = solve_current(p, ocv, vrc, r0, p_term)
         if over:
@@ -481,7 +489,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             fdem_rec = f_dem if f_dem < 1e11 else -1.0
             _record(tr, rec, t, v, x, acc, vref_rec, fdem_rec,
                     ff, fr, sf, sr, fzf, fzr, tmf, tmr, wmf, wmr, lmf, lmr, lif, lir, ltf, ltr, lslip, pmf, pmr,
-                    i_cell * p[NP], v_cell * p[NS], soc, t_cell, t_mf, t_mr, p_term, p_bl, p_aux, dcdc_loss,
+                    i_cell * p[NP], v_cell * p[NS], soc_k, tc_k, tmf_k, tmr_k, p_term, p_bl, p_aux, dcdc_loss,
                     f_brk * vm, p_dis, p_chg, limiter)
             rec += 1
         x += vm * dt
@@ -496,6 +504,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             if (v >= stop_speed or stall * dt > 1.0) and x >= stop_dist:
                 break
     # final sample: the state after the last step
+    tr[rec, :] = 0.0
     tr[rec, C_T] = done * dt
     tr[rec, C_V] = v
     tr[rec, C_X] = x
@@ -512,7 +521,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     return tr[:rec], en, cnt, done
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _motor_temp(p, a, temp, loss_axle, dt):
     if p[a + A_DRIVE] < 0.5:
         return temp
@@ -522,7 +531,7 @@ def _motor_temp(p, a, temp, loss_axle, dt):
     return temp + (loss_axle / n - (temp - p[EDU_T]) / r) * dt / c
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _record(tr, i, t, v, x, a, vref, fdem, ff, fr, sf, sr, fzf, fzr, tmf, tmr, wmf, wmr, lmf, lmr, lif, lir,
             ltf, ltr, lslip, pmf, pmr, ib, vb, soc, tc, tmotf, tmotr, pb, pbl, paux, dcdc, pbrk, pdmax, pcmax, lim):
     tr[i, C_T] = t
@@ -566,12 +575,12 @@ def _record(tr, i, t, v, x, a, vref, fdem, ff, fr, sf, sr, fzf, fzr, tmf, tmr, w
     tr[i, C_LIM] = lim
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
     """Steady-state capability: the largest net tractive force at speed v (battery-power
     limited, acceleration zero) and its limiter code. Used by top speed and gradeability."""
     clamp = np.zeros(1, np.int64)
-    ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr = capability(
+    ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr, _, _, _, _, _, _ = capability(
         p, maps, v, grade, 0.0, soc, t_cell, 0.0, t_mot, t_mot, 0.0, 0.0, clamp)
     p_aux, _, _, _ = aux_power(p, t_cell)
     ff, fr = split_drive(p, ff_max + fr_max, ff_max, fr_max)
@@ -579,13 +588,13 @@ def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
     if ff_max + fr_max <= 0:
         lim = 4
     p_avail = max(p_dis - p_aux, 0.0)
-    pdc = axle_dc_power(p, maps, ff, fr, v, fzf, fzr)
+    pdc = axle_dc_power(p, maps, ff, fr, v, fzf, fzr, clamp)
     if pdc > p_avail and ff + fr > 0:
         lo = 0.0
         hi = 1.0
-        for _ in range(40):
+        for _ in range(24):
             mid = 0.5 * (lo + hi)
-            if axle_dc_power(p, maps, ff * mid, fr * mid, v, fzf, fzr) > p_avail:
+            if axle_dc_power(p, maps, ff * mid, fr * mid, v, fzf, fzr, clamp) > p_avail:
                 hi = mid
             else:
                 lo = mid
@@ -596,7 +605,7 @@ def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
 
 
 # charging ----------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
     """Charge from soc0 to soc1. dc=1: DC station (power curve, station limit), dc=0: AC on-board charger.
 

@@ -1,0 +1,70 @@
+"""Benchmark: one full status of the example sedan and one WLTC run, warm, on one core.
+
+Prints a per-procedure breakdown and, on the last line, one JSON object with
+``status_ms`` and ``wltc_ms`` (medians of repeated warm runs), ``first_call_s`` (the
+first status in this process: numba loading its on-disk cache, or compiling when the
+cache is cold) and ``cold_compile_s`` (the same in a subprocess with an empty numba
+cache directory, i.e. a true compile).
+
+    python bench/status.py [--repeat 30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def _median_ms(fn, repeat: int) -> float:
+    ts = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        ts.append((time.perf_counter() - t0) * 1000.0)
+    return statistics.median(ts)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=30)
+    ap.add_argument("--first-call-only", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    t0 = time.perf_counter()
+    from bevtarget.procedures import wltc
+    from bevtarget.procedures.status import PROCEDURES, as_compiled, run_status
+
+    cv = as_compiled("sedan")
+    run_status(cv)
+    first = time.perf_counter() - t0
+    if args.first_call_only:
+        print(json.dumps({"first_call_s": first}))
+        return
+    with tempfile.TemporaryDirectory() as d:
+        env = dict(os.environ, NUMBA_CACHE_DIR=d)
+        out = subprocess.run([sys.executable, __file__, "--first-call-only"], env=env, capture_output=True,
+                             text=True, check=True)
+        cold = json.loads(out.stdout.strip().splitlines()[-1])["first_call_s"]
+    per = {n: _median_ms(lambda m=m: m.run(cv), max(args.repeat // 3, 5)) for n, m in PROCEDURES.items()}
+    status_ms = _median_ms(lambda: run_status(cv), args.repeat)
+    wltc_ms = _median_ms(lambda: wltc.run(cv), args.repeat * 3)
+    compile_ms = _median_ms(lambda: as_compiled("sedan"), 10)
+    print("procedure             median [ms]")
+    for n, v in per.items():
+        print(f"  {n:20s} {v:8.2f}")
+    print(f"  {'(load + compile vehicle)':20s} {compile_ms:8.2f}")
+    print(json.dumps({"status_ms": round(status_ms, 2), "wltc_ms": round(wltc_ms, 3),
+                      "vehicle_compile_ms": round(compile_ms, 2), "first_call_s": round(first, 2),
+                      "cold_compile_s": round(cold, 2), "per_procedure_ms": {k: round(v, 2) for k, v in per.items()},
+                      "cores": 1}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,205 @@
+"""Invariants and analytic cases of the simulator (issue: vehicle model and status)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from bevtarget.components.battery import solve_current
+from bevtarget.components.maps import Interp1D, interp2
+from bevtarget.components.tire import radius_from_size
+from bevtarget.data.cycles import constant_speed, wltc_class3b
+from bevtarget.procedures.status import PROCEDURES, as_compiled, run_status
+from bevtarget.sim import layout as L
+from bevtarget.sim.compile import compile_vehicle
+from bevtarget.sim.run import run_cycle, run_wot
+from bevtarget.vehicle.load import load_vehicle, with_overrides
+from bevtarget.vehicle.schema import Map1D, Map2D
+
+
+@pytest.fixture(scope="module")
+def sedan():
+    return as_compiled("sedan")
+
+
+@pytest.fixture(scope="module")
+def status(sedan):
+    return run_status(sedan)
+
+
+def test_energy_audit_closes_on_every_procedure(status):
+    """Battery energy out = wheel work + every loss + aux + change of kinetic/potential energy, < 0.1 %."""
+    n = 0
+    for name, res in status.results.items():
+        for run, audit in res.audits.items():
+            assert audit.rel_error < 1e-3, f"{name}/{run}: audit error {audit.rel_error:.2e}"
+            n += 1
+    assert n >= 10  # every drive run and both charges were audited
+    assert set(status.results) == set(PROCEDURES)
+    assert status.figures["energy_audit_max_rel_error"] < 1e-3
+
+
+def test_no_nan_and_limits_respected(status, sedan):
+    p = sedan.p
+    n_cells_p = p[L.NP]
+    tol = 1.01  # step-mean evaluation: predicted at the last step's acceleration (MODEL.md §Simulator)
+    for res in status.results.values():
+        for name, tr in res.traces.items():
+            d = tr.data[:-1]
+            assert np.isfinite(d).all(), name
+            i = tr["battery_current_a"][:-1]
+            assert i.max() <= p[L.I_DIS_P] * n_cells_p * tol, name
+            assert -i.min() <= p[L.I_CHG_P] * n_cells_p * tol, name
+            v = tr["battery_voltage_v"][:-1]
+            assert v.min() >= p[L.V_MIN] * p[L.NS] * 0.99, name
+            assert v.max() <= p[L.V_MAX] * p[L.NS] * 1.01, name
+            for ax, base in (("front", L.AX_F), ("rear", L.AX_R)):
+                t = np.abs(tr[f"motor_torque_{ax}_nm"][:-1])
+                assert t.max() <= min(p[base + L.A_TPK], p[base + L.A_TMAXIN]) * tol + p[base + L.A_TDRAG], name
+                rpm = tr[f"motor_speed_{ax}_rpm"][:-1]
+                assert rpm.max() <= p[base + L.A_WMAX] * 60 / (2 * math.pi) * 1.02, name
+                fx = np.abs(tr[f"wheel_force_{ax}_n"][:-1])
+                fz = tr[f"normal_load_{ax}_n"][:-1]
+                assert (fx <= p[base + L.A_MU] * fz * tol + 1.0).all(), f"{name}: traction limit on {ax}"
+
+
+def test_signs(sedan):
+    r = run_cycle(sedan, wltc_class3b())
+    tr = r.trace
+    pm = tr["mech_power_front_w"][:-1] + tr["mech_power_rear_w"][:-1]
+    i = tr["battery_current_a"][:-1]
+    a = tr["accel_mps2"][:-1]
+    # hard braking: motors generate, current flows into the pack
+    hard = a < -1.0
+    assert hard.any() and (pm[hard] < 0).all() and (i[hard] < 0).all()
+    # strong acceleration: motoring, discharging
+    acc = a > 1.0
+    assert (pm[acc] > 0).all() and (i[acc] > 0).all()
+    for ch in ("motor_loss_front_w", "inverter_loss_front_w", "transmission_loss_front_w", "slip_loss_w",
+               "brake_power_w"):
+        assert tr[ch][:-1].min() >= -1e-6, ch
+    # the battery term is (OCV - V) I: R0 loss plus the RC polarisation energy, which flows back briefly
+    # when the current reverses; over the cycle it is a loss
+    assert r.energy_wh("battery_loss") > 0
+    # SoC: ends lower, and moves opposite to the current
+    soc = tr["soc"]
+    assert soc[-1] < soc[0]
+    dsoc = np.diff(soc)
+    assert (dsoc[i > 1.0] < 0).all() and (dsoc[i < -1.0] > 0).all()
+
+
+def test_constant_speed_road_load_closed_form(sedan):
+    """At steady speed the wheel force equals 0.5 rho CdA v^2 + f m g (flat road)."""
+    v = 100 / 3.6
+    r = run_cycle(sedan, constant_speed(v, 120.0))
+    tr = r.trace
+    p = sedan.p
+    f_expected = 0.5 * p[L.RHO] * p[L.CDA] * v**2 + p[L.ROLL] * p[L.MASS_TEST] * 9.80665
+    f = tr["wheel_force_front_n"][10:-1] + tr["wheel_force_rear_n"][10:-1]
+    assert f == pytest.approx(np.full_like(f, f_expected), rel=1e-3)
+    # and on a 5 % grade the grade force m g sin(atan 0.05) adds
+    r2 = run_cycle(sedan, constant_speed(v, 60.0, grade=0.05))
+    f2 = r2.trace["wheel_force_front_n"][10:-1] + r2.trace["wheel_force_rear_n"][10:-1]
+    extra = p[L.MASS_TEST] * 9.80665 * (math.sin(math.atan(0.05))) - p[L.ROLL] * p[L.MASS_TEST] * 9.80665 * (
+        1 - math.cos(math.atan(0.05)))
+    assert f2 == pytest.approx(np.full_like(f2, f_expected + extra), rel=1e-3)
+
+
+def _resistor_battery_vehicle(r_cell: float = 0.02, e_cell: float = 3.7):
+    v = load_vehicle("sedan")
+    flat = Map1D(x_name="soc", y_name="ocv_v", x=[0.0, 1.0], y=[e_cell, e_cell])
+    r0 = Map2D(x_name="soc", y_name="temp_c", z_name="r0_ohm", x=[0.0, 1.0], y=[-20.0, 60.0], z=[[r_cell] * 2] * 2)
+    zero = Map2D(x_name="soc", y_name="temp_c", z_name="r1_ohm", x=[0.0, 1.0], y=[-20.0, 60.0], z=[[0.0] * 2] * 2)
+    cell = v.battery.cell.model_copy(update={"ocv": flat, "r0": r0, "r1": zero})
+    return v.model_copy(update={"battery": v.battery.model_copy(update={"cell": cell})})
+
+
+def test_constant_ocv_resistor_battery_closed_form():
+    """OCV constant, R1 = 0: I = (E - sqrt(E^2 - 4 R P)) / (2 R), V = E - R I, loss = R I^2."""
+    r_cell, e_cell = 0.02, 3.7
+    cv = compile_vehicle(_resistor_battery_vehicle(r_cell, e_cell))
+    ns, np_ = cv.p[L.NS], cv.p[L.NP]
+    e_pack, r_pack = e_cell * ns, r_cell * ns / np_
+    run = run_cycle(cv, constant_speed(120 / 3.6, 60.0))
+    tr = run.trace
+    p = tr["battery_power_w"][:-1]
+    i_expected = (e_pack - np.sqrt(e_pack**2 - 4 * r_pack * p)) / (2 * r_pack)
+    assert tr["battery_current_a"][:-1] == pytest.approx(i_expected, rel=1e-9)
+    assert tr["battery_voltage_v"][:-1] == pytest.approx(e_pack - r_pack * i_expected, rel=1e-9)
+    assert tr["battery_loss_w"][:-1] == pytest.approx(r_pack * i_expected**2, rel=1e-7)
+    # and the scalar solver itself, discharging and charging
+    for pw in (50e3, -30e3):
+        i, over = solve_current(cv.p, e_cell, 0.0, r_cell, pw)
+        assert not over
+        assert (e_cell - r_cell * i) * i * ns * np_ == pytest.approx(pw, rel=1e-12)
+
+
+def test_step_size_convergence(sedan):
+    """Halving the step changes WLTC consumption < 0.5 % and 0-100 km/h < 1 % (the chosen steps are converged)."""
+    from bevtarget.procedures import acceleration, wltc
+
+    c1 = wltc.run(sedan).figures["wltc_consumption_battery_wh_per_km"]
+    c2 = wltc.run(sedan, settings=wltc.Settings(dt_s=0.5)).figures["wltc_consumption_battery_wh_per_km"]
+    assert c1 == pytest.approx(c2, rel=5e-3)
+    a1 = acceleration.run(sedan).figures["t_0_100kmh_s"]
+    a2 = acceleration.run(sedan, settings=acceleration.Settings(dt_s=0.005)).figures["t_0_100kmh_s"]
+    assert a1 == pytest.approx(a2, rel=1e-2)
+
+
+def test_wot_more_power_is_faster_and_heavier_is_slower():
+    base = load_vehicle("sedan")
+    t = {}
+    for tag, ov in (("base", {}), ("heavy", {"body.curb_mass_kg": 2400}),
+                    ("lowmu", {"front.tire.friction_coefficient": 0.8, "rear.tire.friction_coefficient": 0.8})):
+        cv = compile_vehicle(with_overrides(base, ov) if ov else base)
+        tr = run_wot(cv, stop_speed_mps=100 / 3.6).trace
+        t[tag] = np.interp(100 / 3.6, tr["speed_mps"], tr["time_s"])
+    assert t["heavy"] > t["base"] and t["lowmu"] > t["base"]
+
+
+def test_launch_limits_front_traction_rear_motor(sedan):
+    """At launch load transfer unloads the front axle: it sits on mu Fz x (force ratio at the
+    traction-control slip); the rear takes the rest up to its motor: T_max G eta / r."""
+    tr = run_wot(sedan, stop_speed_mps=20 / 3.6).trace
+    p = sedan.p
+    k = 5
+    ff, fr = tr["wheel_force_front_n"][k], tr["wheel_force_rear_n"][k]
+    assert ff == pytest.approx(p[L.AX_F + L.A_MU] * p[L.AX_F + L.A_TCR] * tr["normal_load_front_n"][k], rel=1e-3)
+    b = L.AX_R
+    f_motor = (p[b + L.A_TPK] - p[b + L.A_TDRAG]) * p[b + L.A_GEAR] * p[b + L.A_ETA] / p[b + L.A_R]
+    assert fr == pytest.approx(f_motor, rel=1e-3)
+    assert tr["normal_load_front_n"][k] < tr["normal_load_rear_n"][k]
+    assert tr["limiter"][k] == 1
+
+
+def test_interpolator_clamps_and_counts():
+    m = Interp1D(Map1D(x_name="soc", y_name="ocv_v", x=[0.0, 1.0], y=[3.0, 4.0]))
+    assert m(0.5) == pytest.approx(3.5)
+    assert m(2.0) == 4.0 and m(-1.0) == 3.0
+    assert m.clamp_count[0] == 2
+    c = np.zeros(1, np.int64)
+    z = np.array([[0.0, 1.0], [2.0, 3.0]])
+    assert interp2(np.array([0.0, 1.0]), np.array([0.0, 1.0]), z, 0.5, 0.5, c) == pytest.approx(1.5)
+    assert interp2(np.array([0.0, 1.0]), np.array([0.0, 1.0]), z, 5.0, 0.5, c) == pytest.approx(2.5)
+    assert c[0] == 1
+
+
+@pytest.mark.parametrize("code,radius", [("195/45R16", 0.290), ("275/50R20", 0.390), ("225/45R18", 0.329),
+                                         ("225/45 ZR18 94W", 0.329)])
+def test_tire_radius_from_code(code, radius):
+    """Spec Table 13 rolling radii (thesis: 0.290, 0.390, 0.329 m)."""
+    assert radius_from_size(code) == pytest.approx(radius, abs=2e-3)  # the table rounds to 1 mm
+
+
+def test_generated_motor_map_reaches_peak_efficiency():
+    from bevtarget.components.maps import motor_loss_map
+
+    m = load_vehicle("sedan").front.drive.motor
+    mp = motor_loss_map(m)
+    w = np.array(mp.x) * 2 * math.pi / 60
+    t = np.array(mp.y)
+    W, T = np.meshgrid(w, t, indexing="ij")
+    inside = (T * W <= m.peak_power_w * 1.0001) & (T > 0) & (W > 0)
+    eta = np.where(inside, T * W / np.maximum(T * W + np.array(mp.z), 1e-9), 0)
+    assert eta.max() == pytest.approx(m.peak_efficiency, abs=2e-3)
+    assert (np.array(mp.z) >= 0).all()
