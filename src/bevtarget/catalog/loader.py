@@ -211,7 +211,7 @@ def provenance_problems(data: dict[str, Any], fname: str) -> list[str]:
         if not any(".".join(parts[:i]) in sources for i in range(1, len(parts) + 1)):
             problems.append(
                 f"{fname}: {leaf}: value has no source; add 'sources: {{{leaf}: \"datasheet ... / "
-                "engineering estimate: why\"}}'"
+                "engineering estimate: why\"}'"
             )
     return problems
 

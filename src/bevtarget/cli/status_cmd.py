@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from bevtarget.cli.common import console, print_json, user_errors
@@ -57,7 +58,7 @@ def register(app: typer.Typer) -> None:
         table.add_column("Note", overflow="fold")
         df = st.to_frame()
         for _, row in df.iterrows():
-            table.add_row(row["label"], _fmt(row["value"]), row["note"])
+            table.add_row(escape(row["label"]), _fmt(row["value"]), escape(row["note"]))
         console.print(table)
         for k, v2 in st.info.items():
             if k.endswith("limiter") or k.endswith("limited_by"):

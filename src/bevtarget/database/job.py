@@ -104,8 +104,8 @@ def simulate_architecture(code: str, settings: dict[str, Any] | None = None,
         status figure (float or None), ``reasons`` (JSON text figure -> why None),
         ``info`` (JSON text), ``status`` ('ok' or 'failed'), ``error`` (text or None),
         ``elapsed_ms`` (wall time of this job in the worker, ms), ``computed_at``
-        (UTC ISO time) and two check fields popped by the builder (``_catalog_hash``,
-        ``_model_version``).
+        (UTC ISO time) and fields popped by the builder (``_catalog_hash``,
+        ``_model_version`` to check the worker, ``_figure_keys`` to group the columns).
     """
     from bevtarget.architecture import architecture_parameters, compose_vehicle, format_code, parse_code
 
@@ -129,6 +129,7 @@ def simulate_architecture(code: str, settings: dict[str, Any] | None = None,
         vehicle = compose_vehicle(arch, catalog)
         figures, reasons, info = _status(vehicle, settings, tests, errors)
         row.update({k: _num(v) for k, v in figures.items()})  # the simulated figure wins a name clash
+        row["_figure_keys"] = tuple(figures)
     except Exception as exc:
         errors.append(_error_text(exc))
     row["reasons"] = json.dumps(reasons, sort_keys=True, ensure_ascii=False)

@@ -23,9 +23,9 @@ sources:
   front.drive.transmission.max_input_torque_nm: "spec Table 11 transmission 1 (360 N·m)"
   front.drive.transmission.max_input_speed_rpm: "spec Table 11 transmission 1 (17 000 rpm)"
   front.drive.transmission.efficiency: "engineering estimate: two-stage helical reduction 97.5 %"
-  battery.cell: "Molicel INR-21700-P42A datasheet: 4.2 Ah, 3.6 V nominal, 2.5-4.2 V, 45 A continuous discharge, ~70 g; pulse and charge currents, DC resistance: engineering estimates (see docs/MODEL.md)"
+  battery.cell: "Molicel INR-21700-P42A datasheet: 4.2 Ah, 3.6 V nominal, 2.5-4.2 V, 45 A continuous discharge (no pulse rating published: pulse limit = continuous), ~70 g; charge currents and DC resistance: engineering estimates (see docs/MODEL.md)"
   battery.pack.cells_series: "spec Table 13 (162 in series; the table's 'series 20 x parallel 162' is swapped, energy only works as 162s20p)"
-  battery.pack.soc_min: "usable window 4-96 % chosen so the usable energy is the table's 46 kWh (UBE is an input of Table 13)"
+  battery.pack.soc_min: "usable window 5-95 % chosen so the usable energy is the table's 46 kWh (UBE is an input of Table 13)"
   battery.pack.overhead_mass_fraction: "engineering estimate: cell-to-pack mass ratio ~0.69 for cylindrical-cell packs"
   auxiliaries.lv_load_w: "spec Table 13 (auxiliary consumption 300 W)"
   control.front_torque_share: "spec Table 13 (torque distribution in WLTP 0.50)"
@@ -76,7 +76,7 @@ battery:
     min_voltage_v: 2.5
     max_voltage_v: 4.2
     max_continuous_discharge_a: 45
-    max_pulse_discharge_a: 60
+    max_pulse_discharge_a: 45
     max_continuous_charge_a: 6.0
     max_pulse_charge_a: 8.4
     pulse_duration_s: 10
@@ -85,8 +85,8 @@ battery:
   pack:
     cells_series: 162
     cells_parallel: 20
-    soc_min: 0.04
-    soc_max: 0.96
+    soc_min: 0.05
+    soc_max: 0.95
     overhead_mass_fraction: 0.45
     thermal_resistance_k_per_w: 0.004
 auxiliaries:

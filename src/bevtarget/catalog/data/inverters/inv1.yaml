@@ -1,0 +1,21 @@
+code: 1
+name: INV1 280 kW (matched to MTR1)
+description: >-
+  Traction inverter sized for MTR1. INV code 0 in an architecture code means "the
+  inverter matched to the motor", i.e. this entry for MTR1. No measured efficiency map:
+  generated from the peak efficiency (bevtarget.components.maps.inverter_efficiency_map).
+matched_motor: 1
+rated_power_w: 280000
+inverter:
+  name: INV1
+  peak_efficiency: 0.98
+  mass_kg: 10
+cost_fixed_usd: 100
+cost_usd_per_kw: 5.4
+sources:
+  matched_motor: "spec Tables 12/13: the inverter code is 0 in every published code; catalog decision: 0 = matched inverter (docs/CATALOG.md)"
+  rated_power_w: "engineering estimate: rated for MTR1's peak power (spec Table 11: 280 kW)"
+  inverter.peak_efficiency: "engineering estimate: 98 % at the rated point, typical of SiC/IGBT traction inverters (as examples/sedan.yaml)"
+  inverter.mass_kg: "engineering estimate: 10 kg (as examples/sedan.yaml)"
+  cost_fixed_usd: "engineering estimate: 100 USD per unit for housing, DC-link capacitor, connectors"
+  cost_usd_per_kw: "US DRIVE Electrical and Electronics Technical Team Roadmap (2017), 2025 target 2.7 USD/kW for power electronics; catalog uses 2 x the target (engineering estimate)"

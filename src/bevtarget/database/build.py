@@ -1,0 +1,488 @@
+"""Build the architecture database: every architecture's full status, in parallel, resumable.
+
+The parent process enumerates the space, opens the DuckDB file (the only writer) and
+hands the codes still missing to ``bevtarget.parallel.map_unordered`` (local processes,
+or a Dask cluster with ``scheduler=``). Workers only compute (``job.simulate_architecture``);
+the parent writes their rows in batches (every ``batch_rows`` rows or ``batch_s`` seconds),
+each batch one transaction with ``INSERT OR REPLACE``:
+
+* a ``kill -9`` loses at most the batch in flight, never duplicates a row;
+* Ctrl-C stops the workers, writes what has arrived, and exits;
+* running the build again skips every code already stored as 'ok' or 'failed', provided
+  the file was made with the same catalog (content hash), model version and settings;
+  otherwise it refuses (``force=True`` rebuilds from scratch).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import json
+import multiprocessing
+import os
+import platform
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import bevtarget
+from bevtarget.database import store
+from bevtarget.database.job import _jsonable, default_settings, simulate_architecture
+from bevtarget.errors import InputError
+from bevtarget.parallel import default_workers, map_unordered
+from bevtarget.procedures.status import FIGURE_LABELS, PROCEDURES
+
+ProgressCallback = Callable[[int, int], None]
+# metadata entries that must match for a build to resume into an existing file
+MATCH_KEYS: tuple[tuple[str, str], ...] = (
+    ("catalog_hash", "catalog (content hash of its data files)"),
+    ("model_version", "model version"),
+    ("settings", "settings (procedures, tests, architecture space)"),
+)
+
+
+@dataclass(frozen=True)
+class BuildReport:
+    """What one ``build_database`` call did (times in s/ms, counts of architectures)."""
+
+    path: Path
+    space_size: int  # architectures in the space (the enumeration rules)
+    requested: int  # architectures this call was asked for (space, or its first --limit)
+    skipped: int  # already complete in the file (resume)
+    computed: int  # computed and written by this call
+    ok: int  # of the computed: status 'ok'
+    failed: int  # of the computed: status 'failed'
+    complete: int  # complete rows in the file after this call
+    build_s: float  # wall time of this call
+    status_ms_per_architecture: float  # mean time of one job in a worker (compose + status)
+    wall_ms_per_architecture: float  # build_s / computed (what the parallelism buys)
+    workers: int | None
+    scheduler: str | None
+    interrupted: bool = False
+    failures: dict[str, str] = field(default_factory=dict)  # code -> error, this call
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dataclasses.asdict(self)
+        d["path"] = str(self.path)
+        return d
+
+
+def _now() -> str:
+    return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+def _rules_json(rules: Any) -> Any:
+    if rules is None:
+        try:
+            from bevtarget.architecture import SpaceRules
+
+            rules = SpaceRules()
+        except (ImportError, TypeError):
+            return "default"
+    if dataclasses.is_dataclass(rules) and not isinstance(rules, type):
+        return _jsonable(dataclasses.asdict(rules))
+    if hasattr(rules, "model_dump"):
+        return _jsonable(rules.model_dump(mode="json"))
+    return repr(rules)
+
+
+def build_settings(rules: Any = None, settings: dict[str, Any] | None = None,
+                   tests: list[str] | None = None) -> dict[str, Any]:
+    """Everything besides catalog and model that decides the numbers (and the space) of a build.
+
+    ``settings`` overrides procedure settings field by field: {procedure: {field: value}}.
+    """
+    procs = default_settings()
+    for name, over in (settings or {}).items():
+        if name not in procs:
+            import difflib
+
+            near = difflib.get_close_matches(name, procs, 1)
+            raise InputError(f"settings: unknown procedure '{name}'" + (f" (did you mean '{near[0]}'?)" if near else "")
+                             + f"; available: {', '.join(procs)}")
+        unknown = [k for k in over if k not in procs[name]]
+        if unknown:
+            raise InputError(f"settings.{name}: unknown field(s) {', '.join(unknown)}; "
+                             f"available: {', '.join(procs[name])}")
+        procs[name].update(_jsonable(over))
+    names = list(PROCEDURES) if tests is None else list(tests)
+    bad = [n for n in names if n not in PROCEDURES]
+    if bad:
+        raise InputError(f"tests: unknown procedure(s) {', '.join(bad)}; available: {', '.join(PROCEDURES)}")
+    return {"procedures": procs, "tests": names, "space": _rules_json(rules)}
+
+
+def _canonical(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
+def _environment() -> dict[str, str]:
+    import duckdb
+    import numba
+    import numpy
+
+    return {"python": platform.python_version(), "numpy": numpy.__version__, "numba": numba.__version__,
+            "duckdb": duckdb.__version__, "platform": platform.platform(), "machine": platform.machine()}
+
+
+def _check_match(path: Path, meta: dict[str, str], expected: dict[str, str]) -> list[str]:
+    diffs = []
+    for key, what in MATCH_KEYS:
+        have, want = meta.get(key), expected[key]
+        if have != want:
+            if key == "settings":
+                diffs.append(f"{path}: built with different {what}: {_settings_diff(have, want)}")
+            else:
+                diffs.append(f"{path}: built with a different {what}: file has {have!r}, now {want!r}")
+    return diffs
+
+
+def _settings_diff(have: str | None, want: str) -> str:
+    try:
+        a = json.loads(have or "{}")
+    except ValueError:
+        return "unreadable settings in the file"
+    b = json.loads(want)
+
+    def flat(d: Any, pre: str = "") -> dict[str, Any]:
+        if not isinstance(d, dict):
+            return {pre.rstrip("."): d}
+        out: dict[str, Any] = {}
+        for k, v in d.items():
+            out.update(flat(v, f"{pre}{k}."))
+        return out
+
+    fa, fb = flat(a), flat(b)
+    keys = sorted(k for k in set(fa) | set(fb) if fa.get(k) != fb.get(k))
+    shown = [f"{k}: file {fa.get(k)!r}, now {fb.get(k)!r}" for k in keys[:5]]
+    return "; ".join(shown) + (f" (+{len(keys) - 5} more)" if len(keys) > 5 else "")
+
+
+class _Progress:
+    """A rich progress bar on stderr (count, rate, ETA) and/or a callback ``(done, total)``."""
+
+    def __init__(self, total: int, already: int, show: bool, callback: ProgressCallback | None):
+        self.total, self.done, self.callback = total, already, callback
+        self._bar = None
+        self._task = None
+        if show and total > already:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                ProgressColumn,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+            from rich.text import Text
+
+            from bevtarget.cli.common import err_console
+
+            class Rate(ProgressColumn):
+                def render(self, task: Any) -> Text:
+                    s = task.finished_speed or task.speed
+                    return Text("" if s is None else f"{s:.1f} arch/s", style="progress.data.speed")
+
+            self._bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), Rate(),
+                                 TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                                 console=err_console, transient=False)
+            self._bar.start()
+            self._task = self._bar.add_task("architectures", total=total, completed=already)
+        if callback is not None:
+            callback(self.done, self.total)
+
+    def advance(self, n: int = 1, failed: int = 0) -> None:
+        self.done += n
+        if self._bar is not None:
+            desc = "architectures" + (f" ({failed} failed)" if failed else "")
+            self._bar.update(self._task, advance=n, description=desc)
+        if self.callback is not None:
+            self.callback(self.done, self.total)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.stop()
+
+
+@contextmanager
+def _interruptible(local_pool: bool) -> Iterator[None]:
+    """On Ctrl-C, stop this build's worker processes at once, then raise KeyboardInterrupt.
+
+    ``ProcessPoolExecutor`` would otherwise wait for every queued job before the
+    interrupt reaches the build. Only the children started during the build are
+    stopped, by their process id, and only in the main thread (signal handlers live there).
+    """
+    if not local_pool or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = {p.pid for p in multiprocessing.active_children()}
+
+    def handler(signum: int, frame: Any) -> None:
+        for p in multiprocessing.active_children():
+            if p.pid not in before:
+                p.terminate()
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def _space(rules: Any) -> list[str]:
+    from bevtarget.architecture import enumerate_architectures, format_code
+
+    return [format_code(a) for a in enumerate_architectures(rules)]
+
+
+def _first_columns(codes: list[str], catalog: Any) -> dict[str, str]:
+    """Initial non-key columns: the parameters (types from the first architecture) and every figure."""
+    from bevtarget.architecture import architecture_parameters, parse_code
+
+    cols: dict[str, str] = {}
+    if codes:
+        try:
+            params = architecture_parameters(parse_code(codes[0]), catalog)
+        except Exception:  # the job records the error; columns then come with the rows
+            params = {}
+        cols.update({k: store.sql_type(v) for k, v in params.items() if k not in FIGURE_LABELS})
+    cols.update({k: "DOUBLE" for k in FIGURE_LABELS})
+    return cols
+
+
+def build_database(path: str | Path | None = None, rules: Any = None, workers: int | None = None,
+                   scheduler: str | None = None, progress: bool = True, *, limit: int | None = None,
+                   force: bool = False, codes: list[str] | None = None, settings: dict[str, Any] | None = None,
+                   tests: list[str] | None = None, on_progress: ProgressCallback | None = None,
+                   batch_rows: int = 16, batch_s: float = 2.0, chunk_size: int = 4) -> BuildReport:
+    """Run the status of every architecture of the space into the DuckDB file ``path``.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Database file; default ``bevtarget.paths.default_db_path()``.
+    rules : SpaceRules, optional
+        Which architectures (``bevtarget.architecture.enumerate_architectures``); default the thesis space.
+    workers : int, optional
+        Local worker processes (default: all cores; 1 runs in this process).
+    scheduler : str, optional
+        Dask scheduler address (``tcp://host:8786``) or ``"local"`` (a throw-away local cluster).
+    progress : bool
+        Show a progress bar with count, rate and ETA on stderr.
+    limit : int, optional
+        Build only the first ``limit`` architectures of the space (enumeration order).
+    force : bool
+        Rebuild from scratch when the file was made with another catalog, model or settings.
+    codes : list of str, optional
+        Build exactly these architecture codes instead of the space.
+    settings : dict, optional
+        Procedure settings overrides, {procedure: {field: value}} (recorded in the metadata).
+    tests : list of str, optional
+        Procedures to run (default: all).
+    on_progress : callable, optional
+        Called as ``on_progress(done, total)`` after each architecture (for the web app).
+    batch_rows, batch_s : int, float
+        Write a batch every ``batch_rows`` rows or ``batch_s`` seconds, whichever comes first.
+    chunk_size : int
+        Architectures per task sent to a worker (processes are reused across tasks).
+
+    Returns
+    -------
+    BuildReport
+
+    Raises
+    ------
+    InputError
+        The file was built with another catalog/model/settings (and not ``force``), it is
+        locked by a running build, or a worker computed with a different catalog.
+    KeyboardInterrupt
+        After the rows received so far have been written: run again to resume.
+    """
+    from bevtarget.catalog import load_catalog
+    from bevtarget.paths import default_db_path
+
+    t_start = time.perf_counter()
+    path = Path(path) if path is not None else default_db_path()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    busy = store.read_progress(path)
+    if busy is not None and int(busy.get("pid", -1)) != os.getpid():
+        raise store.DatabaseBusy(f"{path}: a build (process {busy['pid']}) is writing this database "
+                                 f"({busy.get('done')} of {busy.get('total')} done); wait for it or stop it")
+
+    catalog = load_catalog()
+    space = _space(rules)
+    index = {c: i for i, c in enumerate(space)}
+    if codes is not None:
+        from bevtarget.architecture import format_code, parse_code
+
+        targets = list(dict.fromkeys(format_code(parse_code(c)) for c in codes))
+    else:
+        targets = space
+    if limit is not None:
+        if limit < 0:
+            raise InputError(f"--limit: must be >= 0, got {limit}")
+        targets = targets[:limit]
+    cfg = build_settings(rules, settings, tests)
+    expected = {
+        "catalog_hash": str(catalog.content_hash),
+        "model_version": str(bevtarget.MODEL_VERSION),
+        "settings": _canonical(cfg),
+    }
+
+    con = store.connect(path)
+    try:
+        if store.has_tables(con):
+            diffs = _check_match(path, store.read_metadata(con), expected)
+            if diffs and not force:
+                raise InputError(diffs + ["run `bevtarget db build --force` to rebuild it from scratch "
+                                          "(or give another file with --db)"])
+            if diffs or force:
+                store.clear(con)
+        fresh = not store.has_tables(con)
+        if fresh:
+            store.create_tables(con, _first_columns(targets or space, catalog))
+        done = store.done_codes(con)
+        pending = [c for c in targets if c not in done]
+        skipped = len(targets) - len(pending)
+        nworkers = None if scheduler else (workers or default_workers())
+        started = _now()
+        meta: dict[str, Any] = dict(expected)
+        meta.update({
+            "schema_version": store.SCHEMA_VERSION,
+            "catalog_version": str(getattr(catalog, "version", "")),
+            "package_version": bevtarget.__version__,
+            "space_size": str(len(space)),
+            "space_hash": hashlib.sha256("\n".join(space).encode()).hexdigest(),
+            "environment": _environment(),
+            "updated_at": started,
+            "build_started_at": started,
+            "build_finished_at": "",
+            "build": {"workers": nworkers, "scheduler": scheduler, "limit": limit, "requested": len(targets),
+                      "pending": len(pending), "state": "running"},
+        })
+        if fresh:
+            meta["created_at"] = started
+        store.write_rows(con, [], meta)
+        return _run(con, path, pending, targets, index, space, skipped, expected, cfg, nworkers, scheduler,
+                    progress, on_progress, batch_rows, batch_s, chunk_size, catalog, t_start)
+    finally:
+        con.close()
+        try:
+            store.progress_path(path).unlink()
+        except FileNotFoundError:
+            pass
+
+
+def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: dict[str, int], space: list[str],
+         skipped: int, expected: dict[str, str], cfg: dict[str, Any], nworkers: int | None, scheduler: str | None,
+         progress: bool, on_progress: ProgressCallback | None, batch_rows: int, batch_s: float, chunk_size: int,
+         catalog: Any, t_start: float) -> BuildReport:
+    job = functools.partial(simulate_architecture, settings=cfg["procedures"], tests=cfg["tests"])
+    bar = _Progress(len(targets), skipped, progress, on_progress)
+    batch: list[dict[str, Any]] = []
+    last_flush = time.monotonic()
+    computed = ok = failed = 0
+    elapsed_ms: list[float] = []
+    failures: dict[str, str] = {}
+    bad_worker: str | None = None
+    interrupted = False
+    figure_keys: set[str] = set(_previous_groups(con).get("figures", []))
+    pfile = store.progress_path(path)
+    state = {"pid": os.getpid(), "db": str(path), "total": len(targets), "done": skipped,
+             "started_at": _now()}
+    store.atomic_write_json(pfile, state)
+
+    def flush(final_state: str | None = None) -> None:
+        nonlocal batch, last_flush
+        meta: dict[str, Any] = {"updated_at": _now()}
+        if final_state is not None:
+            meta["build_finished_at"] = meta["updated_at"]
+            meta["build"] = {"workers": nworkers, "scheduler": scheduler, "requested": len(targets),
+                             "computed": computed, "skipped": skipped, "state": final_state,
+                             "build_s": round(time.perf_counter() - t_start, 3)}
+            meta["columns"] = _column_groups(con, figure_keys)
+        if batch or final_state is not None:
+            store.write_rows(con, batch, meta)
+        state["done"] = skipped + computed
+        state["updated_at"] = meta["updated_at"]
+        store.atomic_write_json(pfile, state)
+        batch = []
+        last_flush = time.monotonic()
+
+    try:
+        with _interruptible(local_pool=scheduler is None and (nworkers or 1) > 1):
+            for _, row in map_unordered(job, pending, workers=nworkers, scheduler=scheduler, chunk_size=chunk_size):
+                h = row.pop("_catalog_hash", None)
+                mv = row.pop("_model_version", None)
+                figure_keys.update(row.pop("_figure_keys", ()))
+                if (h is not None and h != expected["catalog_hash"]) or (mv is not None and mv != expected["model_version"]):
+                    bad_worker = (f"a worker computed {row['code']} with catalog {h!r} / model {mv!r}, but this "
+                                  f"build uses catalog {expected['catalog_hash']!r} / model "
+                                  f"{expected['model_version']!r}: install the same bevtarget and catalog on "
+                                  "every Dask worker")
+                    break
+                row["ordinal"] = index.get(row["code"])
+                batch.append(row)
+                computed += 1
+                elapsed_ms.append(float(row.get("elapsed_ms") or 0.0))
+                if row["status"] == "ok":
+                    ok += 1
+                else:
+                    failed += 1
+                    failures[row["code"]] = str(row.get("error"))
+                bar.advance(1, failed)
+                if len(batch) >= batch_rows or time.monotonic() - last_flush >= batch_s:
+                    flush()
+    except KeyboardInterrupt:
+        interrupted = True
+        flush("interrupted")
+        bar.close()
+        raise
+    except BaseException:
+        flush("error")
+        bar.close()
+        raise
+    flush("error" if bad_worker else "complete")
+    bar.close()
+    if bad_worker:
+        raise InputError(bad_worker)
+    complete = int(con.execute(f"SELECT count(*) FROM {store.TABLE} WHERE status IN {store.DONE_STATUSES}").fetchone()[0])
+    build_s = time.perf_counter() - t_start
+    return BuildReport(
+        path=path, space_size=len(space), requested=len(targets), skipped=skipped, computed=computed, ok=ok,
+        failed=failed, complete=complete, build_s=build_s,
+        status_ms_per_architecture=(sum(elapsed_ms) / len(elapsed_ms)) if elapsed_ms else 0.0,
+        wall_ms_per_architecture=(build_s * 1000.0 / computed) if computed else 0.0,
+        workers=nworkers, scheduler=scheduler, interrupted=interrupted, failures=failures,
+    )
+
+
+def _previous_groups(con: Any) -> dict[str, list[str]]:
+    try:
+        return json.loads(store.read_metadata(con).get("columns", "{}"))
+    except ValueError:
+        return {}
+
+
+def _column_groups(con: Any, figure_keys: set[str]) -> dict[str, list[str]]:
+    """Columns by group (codes / parameters / figures / bookkeeping) for exports and the app.
+
+    Figures are the keys the status returned (``FIGURE_LABELS`` order first); parameters
+    are every other column of the architecture.
+    """
+    cols = list(store.table_columns(con))
+    codes = ["code", "ordinal", *store.CODE_FIELDS]
+    book = list(store.BOOK_COLUMNS)
+    figures = [c for c in cols if c in FIGURE_LABELS or c in figure_keys]
+    figures.sort(key=lambda c: (0, list(FIGURE_LABELS).index(c)) if c in FIGURE_LABELS else (1, cols.index(c)))
+    params = [c for c in cols if c not in codes and c not in book and c not in figures]
+    return {"codes": codes, "parameters": params, "figures": figures, "bookkeeping": book}

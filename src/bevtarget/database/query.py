@@ -1,0 +1,177 @@
+"""Read the architecture database: as a DataFrame, or a summary of what it holds."""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+import bevtarget
+from bevtarget.database import store
+
+
+class DatabaseWarning(UserWarning):
+    """The database is incomplete or was built with another catalog or model version."""
+
+
+def _path(path: str | Path | None) -> Path:
+    from bevtarget.paths import default_db_path
+
+    return Path(path) if path is not None else default_db_path()
+
+
+def _decode(value: str) -> Any:
+    try:
+        return json.loads(value)
+    except (TypeError, ValueError):
+        return value
+
+
+def _current() -> dict[str, str]:
+    """Catalog hash and model version of the installed bevtarget (what a build would use now)."""
+    from bevtarget.catalog import load_catalog
+
+    return {"catalog_hash": str(load_catalog().content_hash), "model_version": str(bevtarget.MODEL_VERSION)}
+
+
+def database_info(path: str | Path | None = None, *, check_current: bool = True) -> dict[str, Any]:
+    """What the database file holds.
+
+    Returns
+    -------
+    dict
+        ``path``, ``exists``; and when it exists: ``architectures`` (rows), ``complete``
+        (rows 'ok' or 'failed'), ``ok``, ``failed``, ``space_size`` (architectures in the
+        space it was built for), ``missing`` (space_size - complete), ``metadata`` (every
+        entry, JSON values decoded), ``matches_current`` (same catalog hash and model
+        version as the installed bevtarget) with ``mismatch`` lines. While a build is
+        writing the file (DuckDB then refuses readers) only ``building`` (its progress)
+        is returned besides ``path`` and ``exists``.
+    """
+    p = _path(path)
+    out: dict[str, Any] = {"path": str(p), "exists": p.exists()}
+    if not p.exists():
+        return out
+    running = store.read_progress(p)
+    try:
+        con = store.connect(p, read_only=True)
+    except store.DatabaseBusy:
+        out["building"] = running or {"state": "the file is locked by another process"}
+        return out
+    try:
+        if not store.has_tables(con):
+            out.update({"architectures": 0, "complete": 0, "ok": 0, "failed": 0, "metadata": {}})
+            return out
+        counts = dict(con.execute(f"SELECT status, count(*) FROM {store.TABLE} GROUP BY status").fetchall())
+        meta = {k: _decode(v) for k, v in store.read_metadata(con).items()}
+    finally:
+        con.close()
+    n = int(sum(counts.values()))
+    ok, failed = int(counts.get("ok", 0)), int(counts.get("failed", 0))
+    out.update({"architectures": n, "complete": ok + failed, "ok": ok, "failed": failed})
+    space = meta.get("space_size")
+    if space is not None:
+        out["space_size"] = int(space)
+        out["missing"] = max(int(space) - (ok + failed), 0)
+    out["metadata"] = meta
+    if check_current:
+        cur = _current()
+        mism = [f"{k}: file {str(meta.get(k))!r}, installed {v!r}" for k, v in cur.items() if str(meta.get(k)) != v]
+        out["matches_current"] = not mism
+        out["mismatch"] = mism
+    if running is not None:
+        out["building"] = running
+    return out
+
+
+def _notify(msg: str, progress: bool) -> None:
+    if progress:
+        from bevtarget.cli.common import err_console
+
+        err_console.print(f"[yellow]note:[/] {msg}", highlight=False, soft_wrap=True)
+    else:
+        warnings.warn(msg, DatabaseWarning, stacklevel=3)
+
+
+def open_database(path: str | Path | None = None, build_if_missing: bool = True, progress: bool | None = None,
+                  **build_options: Any) -> pd.DataFrame:
+    """The architectures table as a DataFrame (space order), building the file first if missing.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Database file; default ``bevtarget.paths.default_db_path()``
+        (``$BEVTARGET_HOME/architectures.duckdb``).
+    build_if_missing : bool
+        When the file does not exist (or holds no architectures), build it (all cores,
+        with progress) before reading. ``False`` raises ``InputError`` instead.
+    progress : bool, optional
+        Show the build's progress bar and notes on stderr; default: when stderr is a terminal.
+        With ``False`` notes become ``DatabaseWarning`` warnings.
+    **build_options
+        Passed to ``build_database`` (``workers``, ``scheduler``, ``rules``, ``on_progress``...).
+
+    Notes
+    -----
+    An incomplete file (an interrupted or ``--limit`` build) or one built with another
+    catalog or model version is returned as it is, with a note that says how to complete or
+    rebuild it.
+    """
+    from bevtarget.errors import InputError
+
+    p = _path(path)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if not _has_rows(p):
+        if not build_if_missing:
+            raise InputError(f"{p}: no architecture database here; run `bevtarget db build` to create it")
+        if progress:
+            from bevtarget.cli.common import err_console
+
+            err_console.print(f"No architecture database yet: building it into {p} (once; later runs read it).",
+                              highlight=False)
+        from bevtarget.database.build import build_database
+
+        build_database(p, progress=progress, **build_options)
+    con = store.connect(p, read_only=True)
+    try:
+        df = con.execute(f"SELECT * FROM {store.TABLE} ORDER BY ordinal NULLS LAST, code").df()
+    finally:
+        con.close()
+    info = database_info(p)
+    if info.get("missing"):
+        _notify(f"{p} holds {info['complete']} of {info['space_size']} architectures; "
+                "run `bevtarget db build` to complete it", progress)
+    if info.get("mismatch"):
+        _notify(f"{p} was built with another catalog or model ({'; '.join(info['mismatch'])}); "
+                "run `bevtarget db build --force` to rebuild it", progress)
+    return df
+
+
+def _has_rows(p: Path) -> bool:
+    if not p.exists():
+        return False
+    try:
+        con = store.connect(p, read_only=True)
+    except store.DatabaseBusy:
+        raise
+    try:
+        return store.has_tables(con) and bool(con.execute(f"SELECT count(*) FROM {store.TABLE}").fetchone()[0])
+    finally:
+        con.close()
+
+
+def reasons_of(row: pd.Series | dict[str, Any]) -> dict[str, str]:
+    """The reasons (figure -> why it is NULL) of one row of ``open_database``."""
+    raw = row.get("reasons") if hasattr(row, "get") else None
+    if not raw:
+        return {}
+    try:
+        d = json.loads(raw)
+    except (TypeError, ValueError):
+        return {}
+    return {str(k): str(v) for k, v in d.items()}
