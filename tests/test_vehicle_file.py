@@ -139,3 +139,24 @@ def test_base_speed_must_be_below_max_speed(tmp_path):
     d["front"]["drive"]["motor"]["max_speed_rpm"] = 5000
     with pytest.raises(InputError, match="base speed"):
         load_vehicle(_write(tmp_path, d))
+
+
+def test_maps_from_csv_files_beside_the_vehicle(tmp_path):
+    d = _example_dict()
+    (tmp_path / "ocv.csv").write_text("soc,ocv_v\n0,3.0\n0.5,3.7\n1,4.2\n")
+    rows = ["speed_rpm,torque_nm,loss_w"] + [f"{s},{t},{10 + s / 100 + t}" for s in (0, 9000, 18000)
+                                              for t in (0, 180, 360)]
+    (tmp_path / "loss.csv").write_text("\n".join(rows) + "\n")
+    d["battery"]["cell"]["ocv"] = "ocv.csv"
+    import copy
+
+    d["front"]["drive"] = copy.deepcopy(d["front"]["drive"])
+    d["front"]["drive"]["motor"]["loss_map"] = "loss.csv"
+    v = load_vehicle(_write(tmp_path, d))
+    assert v.battery.cell.ocv.y == [3.0, 3.7, 4.2]
+    assert v.front.drive.motor.loss_map.z[2][2] == pytest.approx(10 + 180 + 360)
+    assert v.rear.drive.motor.loss_map is None
+    (tmp_path / "bad.csv").write_text("soc,ocv_v\n0,abc\n")
+    d["battery"]["cell"]["ocv"] = "bad.csv"
+    with pytest.raises(InputError, match="line 2: every value must be a number"):
+        load_vehicle(_write(tmp_path, d))

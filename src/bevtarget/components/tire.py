@@ -13,7 +13,6 @@ rising branch up to the peak, built once per tire.
 
 from __future__ import annotations
 
-import math
 import re
 
 import numpy as np
@@ -90,6 +89,3 @@ def slip_for_ratio(ratio_tab, slip_tab, ratio):
 def force_ratio_at(slip: float, sc: SlipCurve) -> float:
     return float(magic_formula(min(slip, peak_slip(sc)), sc))
 
-
-G = 9.80665
-_ = math  # keep import for docs examples

@@ -26,7 +26,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -376,10 +376,8 @@ def build_database(path: str | Path | None = None, rules: Any = None, workers: i
                     progress, on_progress, batch_rows, batch_s, chunk_size, catalog, t_start)
     finally:
         con.close()
-        try:
+        with suppress(FileNotFoundError):
             store.progress_path(path).unlink()
-        except FileNotFoundError:
-            pass
 
 
 def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: dict[str, int], space: list[str],
@@ -395,7 +393,9 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
     failures: dict[str, str] = {}
     bad_worker: str | None = None
     interrupted = False
-    figure_keys: set[str] = set(_previous_groups(con).get("figures", []))
+    prev = _previous_groups(con)
+    figure_keys: set[str] = set(prev.get("figures", []))
+    param_keys: set[str] = set(prev.get("parameters", []))
     pfile = store.progress_path(path)
     state = {"pid": os.getpid(), "db": str(path), "total": len(targets), "done": skipped,
              "started_at": _now()}
@@ -409,7 +409,7 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
             meta["build"] = {"workers": nworkers, "scheduler": scheduler, "requested": len(targets),
                              "computed": computed, "skipped": skipped, "state": final_state,
                              "build_s": round(time.perf_counter() - t_start, 3)}
-            meta["columns"] = _column_groups(con, figure_keys)
+            meta["columns"] = _column_groups(con, figure_keys, param_keys)
         if batch or final_state is not None:
             store.write_rows(con, batch, meta)
         state["done"] = skipped + computed
@@ -424,6 +424,7 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
                 h = row.pop("_catalog_hash", None)
                 mv = row.pop("_model_version", None)
                 figure_keys.update(row.pop("_figure_keys", ()))
+                param_keys.update(row.pop("_parameter_keys", ()))
                 if (h is not None and h != expected["catalog_hash"]) or (mv is not None and mv != expected["model_version"]):
                     bad_worker = (f"a worker computed {row['code']} with catalog {h!r} / model {mv!r}, but this "
                                   f"build uses catalog {expected['catalog_hash']!r} / model "
@@ -473,16 +474,20 @@ def _previous_groups(con: Any) -> dict[str, list[str]]:
         return {}
 
 
-def _column_groups(con: Any, figure_keys: set[str]) -> dict[str, list[str]]:
+def _column_groups(con: Any, figure_keys: set[str], param_keys: set[str]) -> dict[str, list[str]]:
     """Columns by group (codes / parameters / figures / bookkeeping) for exports and the app.
 
-    Figures are the keys the status returned (``FIGURE_LABELS`` order first); parameters
-    are every other column of the architecture.
+    Parameters are the keys of ``architecture_parameters`` (thesis Table 12 "main
+    parameters"; a key that is also a status figure, e.g. curb_mass_kg, holds the
+    simulated value and is listed here); figures are the other keys the status returned
+    (``FIGURE_LABELS`` order first).
     """
     cols = list(store.table_columns(con))
     codes = ["code", "ordinal", *store.CODE_FIELDS]
     book = list(store.BOOK_COLUMNS)
-    figures = [c for c in cols if c in FIGURE_LABELS or c in figure_keys]
-    figures.sort(key=lambda c: (0, list(FIGURE_LABELS).index(c)) if c in FIGURE_LABELS else (1, cols.index(c)))
-    params = [c for c in cols if c not in codes and c not in book and c not in figures]
+    rest = [c for c in cols if c not in codes and c not in book]
+    params = [c for c in rest if c in param_keys or (c not in figure_keys and c not in FIGURE_LABELS)]
+    figures = [c for c in rest if c not in params]
+    order = list(FIGURE_LABELS)
+    figures.sort(key=lambda c: (0, order.index(c)) if c in FIGURE_LABELS else (1, cols.index(c)))
     return {"codes": codes, "parameters": params, "figures": figures, "bookkeeping": book}

@@ -105,7 +105,8 @@ def simulate_architecture(code: str, settings: dict[str, Any] | None = None,
         ``info`` (JSON text), ``status`` ('ok' or 'failed'), ``error`` (text or None),
         ``elapsed_ms`` (wall time of this job in the worker, ms), ``computed_at``
         (UTC ISO time) and fields popped by the builder (``_catalog_hash``,
-        ``_model_version`` to check the worker, ``_figure_keys`` to group the columns).
+        ``_model_version`` to check the worker, ``_figure_keys`` and ``_parameter_keys``
+        to group the columns).
     """
     from bevtarget.architecture import architecture_parameters, compose_vehicle, format_code, parse_code
 
@@ -115,15 +116,16 @@ def simulate_architecture(code: str, settings: dict[str, Any] | None = None,
     reasons: dict[str, str] = {}
     info: dict[str, Any] = {}
     try:
-        arch = parse_code(code)
+        catalog = _catalog()
+        arch = parse_code(code, catalog)
         row["code"] = format_code(arch)
         for f in dataclasses.fields(arch):
             row[f.name] = int(getattr(arch, f.name))
-        catalog = _catalog()
         row["_catalog_hash"] = getattr(catalog, "content_hash", None)
         try:
-            for k, v in architecture_parameters(arch, catalog).items():
-                row[k] = _num(v)
+            params = architecture_parameters(arch, catalog)
+            row.update({k: _num(v) for k, v in params.items()})
+            row["_parameter_keys"] = tuple(params)
         except Exception as exc:
             errors.append(f"parameters: {_error_text(exc)}")
         vehicle = compose_vehicle(arch, catalog)

@@ -25,6 +25,9 @@ def _path(path: str | Path | None) -> Path:
 
 
 def _decode(value: str) -> Any:
+    """JSON objects and lists decoded; scalars stay the strings they were written as."""
+    if not isinstance(value, str) or not value.startswith(("{", "[")):
+        return value
     try:
         return json.loads(value)
     except (TypeError, ValueError):
@@ -155,10 +158,7 @@ def open_database(path: str | Path | None = None, build_if_missing: bool = True,
 def _has_rows(p: Path) -> bool:
     if not p.exists():
         return False
-    try:
-        con = store.connect(p, read_only=True)
-    except store.DatabaseBusy:
-        raise
+    con = store.connect(p, read_only=True)
     try:
         return store.has_tables(con) and bool(con.execute(f"SELECT count(*) FROM {store.TABLE}").fetchone()[0])
     finally:

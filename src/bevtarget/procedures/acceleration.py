@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from bevtarget.procedures.base import Result, not_reached
 from bevtarget.sim.compile import CompiledVehicle
 from bevtarget.sim.run import crossing_time, run_wot
@@ -53,8 +55,6 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
         for k in ("quarter_mile_s", "quarter_mile_excl_rollout_s", "quarter_mile_exit_speed_kmh"):
             not_reached(figures, reasons, k, "the run ended before 402 m")
     else:
-        import numpy as np
-
         figures["quarter_mile_s"] = tq
         figures["quarter_mile_excl_rollout_s"] = tq - t_roll if t_roll is not None else None
         figures["quarter_mile_exit_speed_kmh"] = float(np.interp(tq, t, v) * 3.6)

@@ -69,5 +69,8 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
                  "auxiliaries": e_aux / 3600}
         audits[f"charge_{tag}"] = EnergyAudit(terms, e_grid / 3600, sum(terms.values()))
         info[f"{tag}_trace"] = tr
+        bms_share = float(tr[:-1, 6].mean()) if tr.shape[0] > 1 else 0.0
+        info[f"{tag}_limited_by"] = (f"BMS charge limit {bms_share:.0%} of the time, "
+                                     f"{'station' if dc else 'on-board charger'} {1 - bms_share:.0%}")
         info[f"{tag}_efficiency"] = e_chem / e_grid if e_grid > 0 else None
     return Result("charging", figures, reasons, audits=audits, info=info)

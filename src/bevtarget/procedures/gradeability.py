@@ -20,7 +20,7 @@ from bevtarget.data.cycles import constant_speed
 from bevtarget.procedures.base import Result
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
-from bevtarget.sim.compile import G, CompiledVehicle
+from bevtarget.sim.compile import CompiledVehicle, G
 from bevtarget.sim.run import initial_soc, run_cycle
 
 

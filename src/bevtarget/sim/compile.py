@@ -8,7 +8,6 @@ defaults, usable energy) are computed here once, so nothing in the kernel derive
 
 from __future__ import annotations
 
-import math
 from collections import namedtuple
 from dataclasses import dataclass
 
@@ -186,5 +185,3 @@ def static_axle_loads(cv: CompiledVehicle) -> tuple[float, float]:
     wf = cv.p[L.WF]
     return m * G * wf, m * G * (1 - wf)
 
-
-_ = math

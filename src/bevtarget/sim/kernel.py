@@ -33,6 +33,7 @@ from bevtarget.components.battery import (
 from bevtarget.components.drive import axle_slip, max_wheel_force, operating_point
 from bevtarget.components.maps import interp1
 from bevtarget.sim.layout import (
+    A_BRAKE,
     A_DRIVE,
     A_MC,
     A_MR,
@@ -339,9 +340,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
                 # scale the settled forces so that the DC power fits the BMS limit: secant on the
                 # scale s, warm-started from the last step's scale; a bracket keeps it safe
                 s_lo = 0.0
-                p_lo = -1e18
                 s_hi = 1.0
-                p_hi = pdc
                 s = min(s_prev, 0.999)
                 ps = axle_dc_power(p, maps, ff * s, fr * s, v_pred, fzf, fzr, clamp)
                 sa = 1.0
@@ -349,10 +348,8 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
                 for _ in range(10):
                     if ps > p_avail:
                         s_hi = s
-                        p_hi = ps
                     else:
                         s_lo = s
-                        p_lo = ps
                     if abs(ps - p_avail) < 1e-5 * max(p_avail, 1.0):
                         break
                     sn = s + (p_avail - ps) * (sa - s) / (pa - ps) if pa != ps else 0.5 * (s_lo + s_hi)
@@ -405,6 +402,8 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
                 f_brk += (rf + rr) * (1 - sc)
                 ff *= sc
                 fr *= sc
+            # friction brakes: torque capacity of both axles
+            f_brk = min(f_brk, p[AX_F + A_BRAKE] / p[AX_F + A_R] + p[AX_R + A_BRAKE] / p[AX_R + A_R])
         # ---- dynamics
         f_net = ff + fr - f_brk - drag - roll - fgrade
         acc = f_net / m_eq
@@ -610,7 +609,8 @@ def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
     """Charge from soc0 to soc1. dc=1: DC station (power curve, station limit), dc=0: AC on-board charger.
 
     Returns (time [s], grid energy [J], chemical energy stored [J], charger loss [J], battery loss [J],
-    aux energy [J], trace (t, soc, power at battery [W], current [A], voltage [V], cell temp [°C])).
+    aux energy [J], trace (t, soc, power at battery [W], current [A], voltage [V], cell temp [°C],
+    limiter: 0 charger/station or DC curve, 1 BMS)).
     """
     clamp = np.zeros(1, np.int64)
     soc = soc0
@@ -623,7 +623,7 @@ def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
     e_chg = 0.0
     e_bl = 0.0
     e_aux = 0.0
-    tr = np.zeros((max_steps + 1, 6))
+    tr = np.zeros((max_steps + 1, 7))
     k = 0
     pulse_used = 0.0
     while soc < soc1 and k < max_steps:
@@ -639,6 +639,7 @@ def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
             p_in_max = p[AC_PMAX]
         p_dc_out = p_in_max * eff  # at the DC line
         p_bat = min(p_dc_out - p_aux, p_chg_max)  # into the battery terminals
+        lim_code = 1.0 if p_chg_max < p_dc_out - p_aux else 0.0
         if p_bat <= 0:
             break
         p_line = p_bat + p_aux
@@ -653,6 +654,7 @@ def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
         tr[k, 3] = i_cell * p[NP]
         tr[k, 4] = v_cell * p[NS]
         tr[k, 5] = t_cell
+        tr[k, 6] = lim_code
         e_grid += p_in * dt
         e_chem += p_chem * dt
         e_chg += (p_in - p_line) * dt

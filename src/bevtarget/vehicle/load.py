@@ -20,7 +20,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from bevtarget.errors import InputError
-from bevtarget.vehicle.schema import Vehicle
+from bevtarget.vehicle.schema import Map1D, Map2D, Vehicle
 
 EXAMPLES_PACKAGE = "bevtarget.examples"
 
@@ -101,6 +101,71 @@ def format_validation_error(err: ValidationError, source: str, model: type[BaseM
     return lines
 
 
+def _model_of(annotation: Any) -> list[type]:
+    return [c for c in getattr(annotation, "__args__", (annotation,)) if isinstance(c, type)]
+
+
+def read_map_csv(path: Path, kind: type, where: str) -> dict[str, Any]:
+    """A map from a CSV file beside the vehicle file.
+
+    Map1D: two columns, header ``x_name,y_name``. Map2D: long format, three columns
+    ``x_name,y_name,z_name``, one row per grid point (any order; the grid must be complete).
+    """
+    import csv
+
+    try:
+        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
+    except OSError as exc:
+        raise InputError([f"{where}: cannot read map file {path} ({exc.strerror})"]) from None
+    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    want = 2 if kind is Map1D else 3
+    if not rows or len(rows[0]) != want:
+        raise InputError([f"{path}: expected a header with {want} column names (unit-suffixed), e.g. "
+                          + ("soc,ocv_v" if want == 2 else "speed_rpm,torque_nm,loss_w")])
+    header = [h.strip() for h in rows[0]]
+    vals = []
+    for i, r in enumerate(rows[1:], start=2):
+        try:
+            vals.append([float(c) for c in r])
+        except ValueError:
+            raise InputError([f"{path}, line {i}: every value must be a number (got {r})"]) from None
+        if len(r) != want:
+            raise InputError([f"{path}, line {i}: expected {want} values, got {len(r)}"])
+    if kind is Map1D:
+        return {"x_name": header[0], "y_name": header[1], "x": [v[0] for v in vals], "y": [v[1] for v in vals]}
+    xs = sorted({v[0] for v in vals})
+    ys = sorted({v[1] for v in vals})
+    grid = {(v[0], v[1]): v[2] for v in vals}
+    if len(grid) != len(xs) * len(ys):
+        raise InputError([f"{path}: the grid is incomplete: {len(grid)} points for {len(xs)} x {len(ys)} axis values"])
+    return {"x_name": header[0], "y_name": header[1], "z_name": header[2], "x": xs, "y": ys,
+            "z": [[grid[(x, y)] for y in ys] for x in xs]}
+
+
+def resolve_map_files(data: Any, model: type[BaseModel], base_dir: Path, path: str = "") -> Any:
+    """Replace map fields given as ``"file.csv"`` by the map read from that file (relative to the vehicle file)."""
+    if not isinstance(data, dict):
+        return data
+    out = dict(data)
+    for name, f in model.model_fields.items():
+        if name not in out:
+            continue
+        kinds = _model_of(f.annotation)
+        val = out[name]
+        where = f"{path}{name}"
+        map_kinds = [k for k in kinds if k in (Map1D, Map2D)]
+        if map_kinds and isinstance(val, str):
+            p = (base_dir / val).resolve()
+            if p.suffix.lower() != ".csv":
+                raise InputError([f"{where}: a map file must be a .csv (got '{val}')"])
+            out[name] = read_map_csv(p, map_kinds[0], where)
+            continue
+        sub = [k for k in kinds if issubclass(k, BaseModel) and k not in (Map1D, Map2D)]
+        if sub and isinstance(val, dict):
+            out[name] = resolve_map_files(val, sub[0], base_dir, where + ".")
+    return out
+
+
 def parse_vehicle(data: Any, source: str) -> Vehicle:
     if not isinstance(data, dict):
         raise InputError([f"{source}: the file must hold a mapping of fields (got {type(data).__name__})"])
@@ -133,10 +198,16 @@ def load_vehicle(ref: str | Path | Vehicle) -> Vehicle:
     s = str(ref)
     p = Path(s)
     if p.is_file():
-        return parse_vehicle(read_mapping(p), str(p))
+        return parse_vehicle(resolve_map_files(read_mapping(p), Vehicle, p.parent), str(p))
+    if p.is_dir():  # a vehicle definition folder (one Excel workbook per component)
+        from bevtarget.io.vehicle_folder import load_vehicle_folder
+
+        return load_vehicle_folder(p)
     if s in example_names():
         ep = example_path(s)
         return parse_vehicle(read_mapping(ep), f"example '{s}' ({ep.name})")
+    import bevtarget.architecture  # noqa: F401  (registers the architecture-code resolver)
+
     for fn in _RESOLVERS:
         v = fn(s)
         if v is not None:

@@ -25,7 +25,7 @@ sources:
   cell.min_voltage_v: "LG INR21700-M50 datasheet: discharge cut-off 2.5 V"
   cell.max_voltage_v: "LG INR21700-M50 datasheet: charge voltage 4.2 V"
   cell.max_continuous_discharge_a: "LG INR21700-M50 datasheet: max continuous discharge 7.27 A (1.5C of the minimum capacity), rounded"
-  cell.max_pulse_discharge_a: "engineering estimate: 14.6 A (2 x continuous, ~3C) for 10 s; not rated in the datasheet; uncertain, the main limit of HVBS 5-8 performance"
+  cell.max_pulse_discharge_a: "engineering estimate: 14.6 A (2 x continuous, ~3C) for 10 s; the datasheet publishes no pulse rating; its 1.5C continuous rating is a conservative energy-cell rating, and 10 s pulses of 2-3C are the usual HPPC characterisation range of such cells; uncertain, it limits the performance of HVBS 5-8 (set 7.3 for the datasheet-only reading)"
   cell.max_continuous_charge_a: "LG M50T datasheet: max charge 4.85 A (1C of minimum capacity); standard charge 1.455 A (0.3C); older M50 revisions give 0.7C (3.4 A) max: uncertain"
   cell.max_pulse_charge_a: "engineering estimate: 7.3 A (1.5C) for 10 s regen pulses; not a datasheet value"
   cell.pulse_duration_s: "engineering estimate: 10 s pulse window, the usual HPPC pulse length"

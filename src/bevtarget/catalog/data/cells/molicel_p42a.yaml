@@ -11,7 +11,7 @@ cell:
   min_voltage_v: 2.5
   max_voltage_v: 4.2
   max_continuous_discharge_a: 45
-  max_pulse_discharge_a: 60
+  max_pulse_discharge_a: 45
   max_continuous_charge_a: 6.0
   max_pulse_charge_a: 8.4
   pulse_duration_s: 10
@@ -24,7 +24,7 @@ sources:
   cell.min_voltage_v: "Molicel INR-21700-P42A datasheet: discharge cut-off 2.5 V"
   cell.max_voltage_v: "Molicel INR-21700-P42A datasheet: charge voltage 4.2 V"
   cell.max_continuous_discharge_a: "Molicel INR-21700-P42A datasheet: max continuous discharge 45 A (with temperature cut-off)"
-  cell.max_pulse_discharge_a: "engineering estimate: 60 A for 10 s (1.33 x continuous); the datasheet rates continuous current only; same as examples/sedan.yaml"
+  cell.max_pulse_discharge_a: "Molicel INR-21700-P42A datasheet rates 45 A continuous and publishes no pulse rating: pulse limit = continuous (as examples/sedan.yaml)"
   cell.max_continuous_charge_a: "engineering estimate: 6 A (~1.4C); datasheet-class values for this cell are 4.2 A standard and ~6 A fast charge, uncertain"
   cell.max_pulse_charge_a: "engineering estimate: 8.4 A (2C) for 10 s regen pulses; not a datasheet value"
   cell.pulse_duration_s: "engineering estimate: 10 s pulse window, the usual HPPC pulse length"

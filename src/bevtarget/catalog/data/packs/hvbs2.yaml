@@ -8,8 +8,8 @@ cell: molicel_p42a
 pack:
   cells_series: 170
   cells_parallel: 32
-  soc_min: 0.04
-  soc_max: 0.96
+  soc_min: 0.05
+  soc_max: 0.95
   overhead_mass_fraction: 0.45
   thermal_resistance_k_per_w: 0.002382
 integration_cost_usd_per_kwh: 31
@@ -18,8 +18,8 @@ sources:
   cell: "spec Table 11 (battery cell type Molicel; the 4.2 Ah Molicel / 5.0 Ah LG 21700 cells named in the issue)"
   pack.cells_series: "spec Table 11 (HVBS 2: written '170s32p'); read cells-in-series first, the reading that gives Table 11's energy class, see docs/CATALOG.md"
   pack.cells_parallel: "spec Table 11 (HVBS 2: '170s32p'), same reading"
-  pack.soc_min: "engineering estimate: 4 % bottom buffer, same usable window for every pack and as examples/sedan.yaml (92 % of the OCV-integrated energy)"
-  pack.soc_max: "engineering estimate: 96 % top buffer (see soc_min)"
+  pack.soc_min: "engineering estimate: usable window 5-95 % for every pack: the window of examples/sedan.yaml, chosen there so that HVBS 1 gives spec Table 13's UBE of 46 kWh; one rule for all packs (docs/CATALOG.md)"
+  pack.soc_max: "engineering estimate: 95 % (see soc_min)"
   pack.overhead_mass_fraction: "engineering estimate: cell-to-pack mass ratio ~0.69 for cylindrical-cell packs (modules, cooling plates, housing, BMS, busbars), as examples/sedan.yaml"
   pack.thermal_resistance_k_per_w: "engineering estimate: 12.96 K/W per cell to coolant (examples/sedan.yaml: 0.004 K/W for 3240 cells), divided by the cell count"
   integration_cost_usd_per_kwh: "BloombergNEF Lithium-ion Battery Price Survey 2023: pack 139 USD/kWh minus cells 108 USD/kWh = 31 USD/kWh"

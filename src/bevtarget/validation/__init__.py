@@ -1,0 +1,33 @@
+"""Validation of the vehicle model against independent references.
+
+* ``realcars``: published figures of real BEVs (``data/real_cars.csv``, a source for
+  every value), the shared converter from a few public specifications to a
+  ``Vehicle`` (documented defaults, the same for every car) and the runner that
+  reports the error per figure and the mean absolute percentage error (MAPE);
+* ``fastsim_bridge``: FASTSim 3.1 vehicles and cycles mapped onto bevtarget ones
+  (optional dependency, ``pip install -e .[compare]``; imported lazily).
+
+Results and the commands that produce them: ``docs/VALIDATION.md``.
+"""
+
+from __future__ import annotations
+
+from bevtarget.validation.realcars import (
+    DEFAULTS,
+    CarSpec,
+    ValidationReport,
+    car_to_vehicle,
+    load_real_cars,
+    run_validation,
+    simulate_car,
+)
+
+__all__ = [
+    "DEFAULTS",
+    "CarSpec",
+    "ValidationReport",
+    "car_to_vehicle",
+    "load_real_cars",
+    "run_validation",
+    "simulate_car",
+]
