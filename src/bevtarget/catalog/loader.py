@@ -337,7 +337,7 @@ def _load(root: Path, extra: tuple[Path, ...]) -> Catalog:
             )
             continue
         packs[code] = BatteryPack(pe, entries["cells"][pe.cell][0], path)
-    for code, (ie, path) in entries["inverters"].items():
+    for ie, path in entries["inverters"].values():
         if ie.matched_motor not in entries["motors"]:
             problems.append(f"{path}: matched_motor: MTR code {ie.matched_motor} has no motor entry")
     for code in entries["motors"]:

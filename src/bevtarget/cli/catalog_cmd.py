@@ -6,6 +6,7 @@ source; ``--json`` prints one JSON object instead.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -182,6 +183,8 @@ def _entry_json(cat: Any, kind: str, e: Any) -> dict[str, Any]:
     key = _entry_key(kind, e)
     raw = (e.entry if kind == "packs" else e).model_dump(mode="json", exclude_none=True)
     sources = raw.pop("sources", {})
+    for k in ("id", "code", "name", "description"):
+        raw.pop(k, None)
     values = _flatten(raw)
     mass, cost = _mass_cost(kind, e)
     out = {
@@ -262,7 +265,7 @@ def _catalog_list(kind: str | None, as_json: bool) -> None:
     t = Table(title=f"bevtarget catalog {cat.version} ({cat.content_hash[:12]})")
     for col, just in (("Id", "left"), ("Kind", "left"), ("Name", "left"), ("Mass [kg]", "right"),
                       ("Cost [USD]", "right"), ("Main values", "left")):
-        t.add_column(col, justify=just, overflow="fold")  # type: ignore[arg-type]
+        t.add_column(escape(col), justify=just, overflow="fold")  # type: ignore[arg-type]
     for r in rows:
         t.add_row(escape(r["id"]), r["kind"], escape(r["name"]), _fmt(r["mass_kg"]), _fmt(r["cost_usd"]),
                   escape(r["summary"]))
@@ -305,7 +308,7 @@ def _architecture_show(code: str, as_json: bool, out: Path | None) -> None:
     t2.add_column("Parameter")
     t2.add_column("Value", justify="right")
     for k, val in params.items():
-        t2.add_row(PARAMETER_LABELS.get(k, k), _fmt(val))
+        t2.add_row(escape(PARAMETER_LABELS.get(k, k)), _fmt(val))
     console.print(t2)
     console.print(f"[dim]curb mass: {escape(v.sources.get('body.curb_mass_kg', ''))}[/]", highlight=False)
     if out is not None:
@@ -327,7 +330,7 @@ def _code_entry(cat: Any, arch: Any, name: str, val: int) -> str:
             return "— (no drive)"
         if val == 0:
             inv = next(i for i in cat.inverters.values() if i.matched_motor == mtr)
-            return f"0 = matched to MTR{mtr}: {inv.name}"
+            return f"matched inverter: {inv.name}"
         return cat.inverters[val].name
     return "motors per axle"
 
@@ -343,7 +346,7 @@ def _architecture_list(single_axle: bool, pairing: str, separate: bool, as_json:
     archs = enumerate_architectures(rules)
     codes = [a.code for a in archs]
     if as_json:
-        print_json({"count": len(codes), "rules": rules.__dict__, "codes": codes})
+        print_json({"count": len(codes), "rules": dataclasses.asdict(rules), "codes": codes})
         return
     console.print(f"{len(codes)} architectures (rules: {rules})", highlight=False)
     shown = codes if limit <= 0 else codes[:limit]

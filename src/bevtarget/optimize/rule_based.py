@@ -127,16 +127,20 @@ class RuleModel:
                      else "averaged over " + ", ".join(sensitivity.vehicles))
         self.outputs = list(sensitivity.outputs)
         self.params = list(sensitivity.params)
-        # curves[param] = (x %, Y % of shape (n_points, K))
+        # curves[param] = (x %, Y % of shape (n_points, K)), through the origin
         self._curves: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         rows = sensitivity._rows(vehicle)
         for p in self.params:
             g = rows[rows["parameter"] == p]
-            xs = np.unique(np.append(g["applied_pct"].dropna().to_numpy(float), 0.0))
-            ys = np.zeros((len(xs), len(self.outputs)))
+            wide = g.pivot_table(index="applied_pct", columns="figure", values="change_pct", aggfunc="mean",
+                                 dropna=False)
+            wide.loc[0.0] = 0.0
+            wide = wide.sort_index()
+            xs = wide.index.to_numpy(float)
+            ys = np.full((len(xs), len(self.outputs)), np.nan)
             for k, o in enumerate(self.outputs):
-                x, y = sensitivity.curve(p, o, vehicle)
-                ys[:, k] = np.nan if len(x) < 2 else _interp_extrap(xs, x, y)
+                if o in wide.columns:
+                    ys[:, k] = _interp_extrap(xs, xs, wide[o].to_numpy(float))
             self._curves[p] = (xs, ys)
 
     def range_pct(self, parameter: str) -> tuple[float, float]:
@@ -157,7 +161,7 @@ class RuleModel:
             lo, hi = xs.min(), xs.max()
             if c < lo - 1e-9 or c > hi + 1e-9:
                 notes.append(f"{p} {c:+.2f} % is outside the analysed range [{lo:+.2f}, {hi:+.2f}] %: extrapolated")
-            total += np.array([_interp_extrap(np.array([c]), xs, ys[:, k])[0] for k in range(ys.shape[1])])
+            total += _segment(c, xs, ys)
         return total, notes
 
     def predict(self, baseline: Mapping[str, float | None], changes_pct: Mapping[str, float]) -> dict[str, float]:
@@ -168,6 +172,15 @@ class RuleModel:
             b = baseline.get(o)
             out[o] = float("nan") if b is None or not np.isfinite(b) else float(b) * (1.0 + total[k] / 100.0)
         return out
+
+
+def _segment(c: float, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Row of ``ys`` linearly interpolated at ``c`` (end segments extended), all columns at once."""
+    if len(xs) == 1:
+        return ys[0].copy()
+    i = int(np.clip(np.searchsorted(xs, c), 1, len(xs) - 1))
+    w = (c - xs[i - 1]) / (xs[i] - xs[i - 1])
+    return ys[i - 1] + w * (ys[i] - ys[i - 1])
 
 
 def _interp_extrap(xq: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -32,6 +32,8 @@ from bevtarget.components.battery import (
 )
 from bevtarget.components.drive import axle_slip, max_wheel_force, operating_point
 from bevtarget.components.maps import interp1
+from bevtarget.control.driver import driver_force
+from bevtarget.control.vcu import blend_brakes, split_drive
 from bevtarget.sim.layout import (
     A_BRAKE,
     A_DRIVE,
@@ -48,7 +50,6 @@ from bevtarget.sim.layout import (
     AX_R,
     BAT_COOL_MAX,
     BAT_SET,
-    BRAKE_SHARE_F,
     C_A,
     C_DCDC,
     C_FDEM,
@@ -116,15 +117,12 @@ from bevtarget.sim.layout import (
     E_WNEG,
     E_WPOS,
     EDU_T,
-    FRONT_SHARE,
     HV_LOAD,
     I_CHG_C,
     I_DIS_C,
     K_CLAMP,
     K_ILIM,
     K_VLIM,
-    KI,
-    KP,
     LV_LOAD,
     MASS_EQ,
     MASS_TEST,
@@ -137,11 +135,8 @@ from bevtarget.sim.layout import (
     PACK_RTH,
     PULSE_S,
     PUMP_W,
-    REGEN_FADE,
-    REGEN_PMAX,
     RHO,
     ROLL,
-    SPLIT_CAP,
     WB,
     WF,
 )
@@ -218,25 +213,6 @@ def axle_dc_power(p, maps, ff, fr, v, fzf, fzr, clamp):
 
 
 @njit(cache=True, fastmath=True)
-def split_drive(p, f_dem, ff_max, fr_max):
-    """Settle a positive demand between the axles; the remainder goes to the other axle."""
-    if p[SPLIT_CAP] > 0.5:
-        tot = ff_max + fr_max
-        share = ff_max / tot if tot > 0 else 0.0
-    else:
-        share = p[FRONT_SHARE]
-    ff = min(f_dem * share, ff_max)
-    fr = min(f_dem * (1.0 - share), fr_max)
-    rest = f_dem - ff - fr
-    if rest > 0:
-        add = min(rest, ff_max - ff)
-        ff += add
-        rest -= add
-        fr += min(rest, fr_max - fr)
-    return ff, fr
-
-
-@njit(cache=True, fastmath=True)
 def aux_power(p, t_cell):
     """(HV-side auxiliary power, DCDC loss, chiller electric power, chiller heat) [W]."""
     lv = p[LV_LOAD] + p[PUMP_W]
@@ -276,7 +252,6 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     integ = 0.0
     a_prev = 0.0
     m_eq = p[MASS_EQ]
-    m = p[MASS_TEST]
     ke0 = 0.5 * m_eq * v0 * v0
     rec = 0
     stall = 0
@@ -305,16 +280,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
         p_aux, dcdc_loss, p_chil, q_cool = aux_power(p, t_cell)
         # ---- driver
         if mode == MODE_TRACE:
-            roll_ff = roll if (v > 1e-6 or vref_next > 1e-6) else 0.0
-            if v <= 1e-6 and vref_next > 1e-6:
-                roll_ff = p[ROLL] * m * G * math.cos(math.atan(grade))
-            err = vref_now - v
-            if vref_next <= 1e-6 and v <= 1e-6:
-                integ = 0.0
-            else:
-                integ += err * dt
-            kp = min(p[KP], 0.8 / dt)
-            f_dem = m_eq * (vref_next - v) / dt + drag + roll_ff + fgrade + m * (kp * err + p[KI] * integ)
+            f_dem, integ = driver_force(p, m_eq, v, vref_now, vref_next, grade, drag, roll, fgrade, integ, dt)
         else:
             f_dem = 1e12
         # ---- VCU (powers predicted at the step-mean speed of the last step's acceleration)
@@ -368,29 +334,9 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             if mode == MODE_WOT and limiter == 5:
                 limiter = 0
         else:
-            need = -f_dem
-            fade = 1.0
-            if v < p[REGEN_FADE]:
-                fade = v / max(p[REGEN_FADE], 1e-9)
-            reg_max = (rgf + rgr) * fade
-            if v > 1e-3:
-                reg_max = min(reg_max, p[REGEN_PMAX] / v, (p_chg + p_aux) / v)
-            reg = min(need, max(reg_max, 0.0))
-            bs = p[BRAKE_SHARE_F]
-            # regen follows the brake balance, limited per axle, remainder to the other
-            cf = rgf * fade
-            cr = rgr * fade
-            rf = min(reg * bs, cf)
-            rr = min(reg * (1 - bs), cr)
-            rest = reg - rf - rr
-            if rest > 0:
-                add = min(rest, cf - rf)
-                rf += add
-                rest -= add
-                rr += min(rest, cr - rr)
+            rf, rr, f_brk = blend_brakes(p, -f_dem, v, rgf, rgr, p_chg, p_aux)
             ff = -rf
             fr = -rr
-            f_brk = need - rf - rr
             # battery must accept the regen (charge limit); secant-free check: shrink if needed
             # regenerated DC power never exceeds the wheel power: skip the check when that fits
             if (rf + rr) * v_pred <= p_chg + p_aux:

@@ -1,0 +1,55 @@
+"""Vehicle control unit (spec §2.11): torque split and regen/friction blending.
+
+Positive demand: split by the fixed front share or in proportion to each axle's
+capability; the share an axle cannot deliver (motor or traction limit) goes to the other.
+Negative demand: regen first (each axle's generating envelope x low-speed fade, the regen
+power limit, the battery's charge limit plus the auxiliary load it feeds), following the
+friction-brake balance with the remainder shifted to the other axle; friction brakes
+take the rest.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from bevtarget.sim.layout import BRAKE_SHARE_F, FRONT_SHARE, REGEN_FADE, REGEN_PMAX, SPLIT_CAP
+
+
+@njit(cache=True, fastmath=True)
+def _share_out(total, share, cap_a, cap_b):
+    a = min(total * share, cap_a)
+    b = min(total * (1.0 - share), cap_b)
+    rest = total - a - b
+    if rest > 0:
+        add = min(rest, cap_a - a)
+        a += add
+        rest -= add
+        b += min(rest, cap_b - b)
+    return a, b
+
+
+@njit(cache=True, fastmath=True)
+def split_drive(p, f_dem, ff_max, fr_max):
+    """Wheel forces (front, rear) [N] for a positive demand."""
+    if p[SPLIT_CAP] > 0.5:
+        tot = ff_max + fr_max
+        share = ff_max / tot if tot > 0 else 0.0
+    else:
+        share = p[FRONT_SHARE]
+    return _share_out(f_dem, share, ff_max, fr_max)
+
+
+@njit(cache=True, fastmath=True)
+def blend_brakes(p, need, v, regen_cap_f, regen_cap_r, p_charge_max, p_aux):
+    """(regen force front, regen force rear, friction force) [N], all >= 0, for a braking need [N]."""
+    fade = 1.0
+    if v < p[REGEN_FADE]:
+        fade = v / max(p[REGEN_FADE], 1e-9)
+    cf = regen_cap_f * fade
+    cr = regen_cap_r * fade
+    reg_max = cf + cr
+    if v > 1e-3:
+        reg_max = min(reg_max, p[REGEN_PMAX] / v, (p_charge_max + p_aux) / v)
+    reg = min(need, max(reg_max, 0.0))
+    rf, rr = _share_out(reg, p[BRAKE_SHARE_F], cf, cr)
+    return rf, rr, need - rf - rr
