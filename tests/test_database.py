@@ -31,8 +31,8 @@ from bevtarget.database import (
     open_database,
     reasons_of,
     simulate_architecture,
+    store,
 )
-from bevtarget.database import store
 from bevtarget.errors import InputError
 from bevtarget.procedures.status import FIGURE_LABELS, run_status
 

@@ -87,3 +87,15 @@ def test_status_subset_and_unknown_test():
     assert "top_speed_kmh" in st.figures and "wltc_range_km" not in st.figures
     with pytest.raises(InputError, match="did you mean 'cs150'"):
         run_status("sedan", ["cs15"])
+
+
+def test_status_table_batch_matches_single_runs():
+    from bevtarget.procedures.batch import status_table
+
+    v = load_vehicle("sedan")
+    heavy = with_overrides(v, {"body.curb_mass_kg": 2300, "name": "heavy"})
+    df = status_table([v, heavy], ["wltc", "top_speed"], workers=2)
+    assert list(df["vehicle"]) == ["sedan", "heavy"]
+    single = run_status(heavy, ["wltc"]).figures["wltc_consumption_battery_wh_per_km"]
+    assert df.loc[1, "wltc_consumption_battery_wh_per_km"] == pytest.approx(single, rel=1e-12)
+    assert df.loc[1, "wltc_consumption_battery_wh_per_km"] > df.loc[0, "wltc_consumption_battery_wh_per_km"]

@@ -67,6 +67,9 @@ PARAMETER_LABELS: dict[str, str] = {
 }
 
 
+SCHEMA_DEFAULT = "default of the vehicle schema (bevtarget.vehicle.schema; see docs/MODEL.md)"
+
+
 def unit_of(name: str) -> str:
     """Display unit of a unit-suffixed field name ('-' when dimensionless)."""
     n = name.lower()
@@ -186,11 +189,14 @@ def _entry_json(cat: Any, kind: str, e: Any) -> dict[str, Any]:
     for k in ("id", "code", "name", "description"):
         raw.pop(k, None)
     values = _flatten(raw)
+    given = set(_flatten((e.entry if kind == "packs" else e).model_dump(mode="json", exclude_unset=True)))
     mass, cost = _mass_cost(kind, e)
     out = {
         "id": key, "kind": kind, "code": None if kind == "cells" else e.code, "name": e.name,
         "file": cat.files.get(key, ""), "mass_kg": mass, "cost_usd": cost,
-        "values": [{"field": k, "value": v, "unit": unit_of(k), "source": _source_for(sources, k)}
+        "values": [{"field": k, "value": v, "unit": unit_of(k),
+                    "source": _source_for(sources, k) if k in given else SCHEMA_DEFAULT,
+                    "default": k not in given}
                    for k, v in values.items()],
         "derived": _derived(kind, e),
         "sources": sources,

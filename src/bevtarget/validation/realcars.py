@@ -1,0 +1,594 @@
+"""Published figures of real BEVs: dataset, converter to a ``Vehicle``, error report.
+
+The dataset ``data/real_cars.csv`` holds one row per car: the public specifications
+(mass, Cd, frontal area or width x height, tire size, usable battery energy, motor
+power and torque, gear ratio and motor speed where known, chemistry, voltage class)
+and the published figures the model is compared against (WLTP combined consumption
+and range, 0-100 km/h, top speed). Each group of values has a source column
+(``src_*``); ``data/real_cars_sources.md`` explains the sources and their
+uncertainty.
+
+``car_to_vehicle`` turns a row into a ``Vehicle``. What is not public comes from
+``DEFAULTS``: one table, the same for every car, no per-car tuning. Every default
+names its source or says why it is an engineering estimate (also listed in
+``docs/VALIDATION.md`` §2).
+
+Comparisons (``simulate_car``):
+
+* WLTP combined consumption is measured from the grid (charging losses included,
+  Regulation (EU) 2017/1151 Sub-Annex 8): compared with
+  ``wltc_consumption_grid_wh_per_km``, simulated at the WLTP test mass
+  (mass in running order + 25 kg + 15 % of the maximum payload);
+* WLTP range is usable energy / consumption at the battery: compared with
+  ``wltc_range_km`` (same test mass);
+* 0-100 km/h (manufacturer figure, no rollout subtracted) with ``t_0_100kmh_s`` at the
+  mass in running order (curb + 75 kg driver);
+* top speed with ``top_speed_kmh``. When the manufacturer documents the top speed as
+  electronically limited, that speed is the vehicle's governor and the comparison
+  only shows that the car *can* reach it (trivial); those cars are reported apart,
+  and for them the model's unrestricted top speed (no governor) is checked to be at
+  least the published one.
+
+Run ``python -m bevtarget.validation.realcars`` for the table (last line: JSON).
+"""
+
+from __future__ import annotations
+
+import csv
+import difflib
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from bevtarget.components.maps import OCV_SHAPE, OCV_SOC
+from bevtarget.components.tire import radius_from_size
+from bevtarget.errors import InputError
+from bevtarget.vehicle.load import parse_vehicle, with_overrides
+from bevtarget.vehicle.schema import Vehicle
+
+DATA_PACKAGE = "bevtarget.validation.data"
+CSV_NAME = "real_cars.csv"
+DRIVER_MASS_KG = 75.0
+RPM_TO_RAD_S = 2.0 * math.pi / 60.0
+
+
+@dataclass(frozen=True)
+class Default:
+    """One shared default: its value and where it comes from."""
+
+    value: Any
+    source: str
+
+
+# Every value the public data does not give. The same for every car (no per-car tuning).
+DEFAULTS: dict[str, Default] = {
+    "frontal_area_factor": Default(
+        0.84, "A = 0.84 x width (without mirrors) x height when the frontal area is not published; passenger-car "
+        "ratio A/(W H) 0.80-0.85 (Hucho, Aerodynamics of Road Vehicles, 4th ed., ch. 4); checks: Model 3 "
+        "1.849 x 1.443 -> 2.24 m² (2.22 cited), ID.3 1.809 x 1.552 -> 2.36 m² (2.36 published)"),
+    "rolling_resistance_kg_per_t": Default(
+        8.0, "engineering estimate: EU tire label class B (6.6-7.7 N/kN, Regulation (EU) 2020/740, ISO 28580) "
+        "plus ~0.5 N/kN for wheel bearings and residual brake drag, which the WLTP coast-down includes"),
+    "friction_coefficient": Default(1.0, "engineering estimate: peak mu of road tires on dry asphalt 0.9-1.1"),
+    "wheel_inertia_kgm2": Default(1.2, "schema default (17-19 inch wheel and tire + disc, ~1.2 kg m² per wheel)"),
+    "cg_height_fraction": Default(
+        0.37, "CG height = 0.37 x vehicle height: engineering estimate for BEVs with a floor battery "
+        "(e.g. Model 3 ~0.53 m at 1.44 m height, as in FASTSim's vehicle file)"),
+    "front_weight_fraction_fwd": Default(0.60, "engineering estimate: front-motor BEVs carry 58-62 % on the front axle"),
+    "front_weight_fraction_rwd": Default(0.48, "engineering estimate: rear-motor BEVs carry 46-50 % on the front axle"),
+    "motor_peak_efficiency": Default(
+        {"PMSM": 0.96, "EESM": 0.955, "ASM": 0.945},
+        "best-point efficiency by machine type (engineering estimate: permanent-magnet 95-97 %, "
+        "wound-rotor (EESM) 94-96 %, induction 93-95 %)"),
+    "inverter_peak_efficiency": Default(0.98, "schema default (IGBT/SiC traction inverter at its rated point, 97-99 %)"),
+    "transmission_efficiency": Default(0.975, "schema default (single-speed two-stage helical reduction)"),
+    "motor_max_speed_rpm": Default(
+        16000.0, "when neither the gear ratio nor the motor speed is published: 16 000 rpm, typical of current PMSM "
+        "traction motors (VW APP310 16 000 rpm, Porsche Taycan 16 000 rpm, press kits); it reaches 1.1 x the published "
+        "top speed, which sets the default gear ratio"),
+    "top_speed_margin": Default(
+        1.10, "when the gear ratio is published but the motor speed is not: the motor's speed limit sits at 1.1 x the "
+        "published top speed (the top speed is then set by power or the governor, never by an assumed motor speed)"),
+    "cell_voltage_window_v": Default(
+        {"NMC": (3.0, 3.65, 4.2), "LFP": (2.5, 3.2, 3.65)},
+        "(min, nominal, max) cell voltage: NMC/NCA and LFP/graphite datasheet values (e.g. LG E63, CATL LFP)"),
+    "cells_series": Default(
+        {("NMC", 400): 96, ("NMC", 800): 192, ("LFP", 400): 106},
+        "series count by chemistry and voltage class: ~350 V (400 V class) and ~700 V (800 V class) nominal; "
+        "Tesla LFP 106s (public teardown)"),
+    "cell_specific_resistance_ohm_ah": Default(
+        0.08, "R0 x capacity = 0.08 ohm Ah (10 s DC resistance at 25 °C, 50 % SoC, interconnects included): "
+        "engineering estimate from large-format EV cells (e.g. ~1.3 mOhm at 60 Ah, ~0.5 mOhm at 160 Ah)"),
+    "cell_specific_energy_wh_per_kg": Default(
+        {"NMC": 250.0, "LFP": 175.0}, "cell-level specific energy (only the pack heat capacity depends on it)"),
+    "battery_power_over_motor_power": Default(
+        1.0 / 0.90, "BMS pulse discharge limit (10 s, full battery) = published peak motor power / 0.90 "
+        "(battery to shaft efficiency at peak power); the battery then does not limit the published motor power"),
+    "continuous_over_pulse_current": Default(0.7, "engineering estimate: continuous / 10 s pulse discharge current"),
+    "charge_c_rate": Default((1.0, 2.0), "continuous / pulse charge current in C (regen and charging acceptance)"),
+    "lv_load_w": Default(300.0, "12 V base load 300 W (thesis Table 13 auxiliary consumption)"),
+    "wltp_payload_kg": Default(
+        25.0 + 0.15 * 450.0, "WLTP test mass = mass in running order + 25 kg + 15 % of the maximum vehicle load "
+        "(Regulation (EU) 2017/1151 Sub-Annex 4 §2.5.2); maximum load 450 kg when not published (typical of "
+        "C/D-segment cars) -> 92.5 kg"),
+}
+
+
+def default(name: str) -> Any:
+    return DEFAULTS[name].value
+
+
+# ---------------------------------------------------------------------------------- dataset
+@dataclass(frozen=True)
+class CarSpec:
+    """Public specifications of one car and its published figures (SI except where noted).
+
+    Optional fields left ``None`` take the value in ``DEFAULTS``. The CSV gives the
+    first block; the FASTSim bridge also fills the optional physical facts.
+    """
+
+    key: str
+    name: str
+    drive: str  # FWD | RWD (one motor)
+    mass_kg: float
+    mass_basis: str  # EU: mass in running order incl. 75 kg driver; DIN: without driver
+    drag_coefficient: float
+    width_m: float
+    height_m: float
+    wheelbase_m: float
+    tire_front: str
+    motor_type: str  # PMSM | EESM | ASM
+    motor_power_w: float
+    motor_torque_nm: float
+    chemistry: str  # NMC (also NCA) | LFP
+    voltage_class_v: int  # 400 | 800
+    usable_energy_wh: float
+    top_speed_kmh: float
+    top_speed_governed: str  # yes | no | unknown
+    frontal_area_m2: float | None = None
+    tire_rear: str | None = None
+    gear_ratio: float | None = None
+    motor_max_speed_rpm: float | None = None
+    wltp_consumption_wh_per_km: float | None = None
+    wltp_range_km: float | None = None
+    t_0_100kmh_s: float | None = None
+    model_year: int | None = None
+    confidence: str = ""
+    notes: str = ""
+    sources: dict[str, str] = field(default_factory=dict)
+    # optional physical facts (FASTSim bridge); None = DEFAULTS
+    rolling_radius_m: float | None = None
+    rolling_resistance_kg_per_t: float | None = None
+    friction_coefficient: float | None = None
+    wheel_inertia_kgm2: float | None = None
+    cg_height_m: float | None = None
+    front_weight_fraction: float | None = None
+    motor_peak_efficiency: float | None = None
+    inverter_peak_efficiency: float | None = None
+    transmission_efficiency: float | None = None
+    battery_power_w: float | None = None
+    soc_min: float | None = None
+    soc_max: float | None = None
+
+
+# CSV column -> (CarSpec field, parser, scale to SI, allowed range or choices)
+_NUM = "number"
+_COLUMNS: dict[str, tuple[str, str, float, Any]] = {
+    "key": ("key", "str", 1.0, None),
+    "name": ("name", "str", 1.0, None),
+    "model_year": ("model_year", "int", 1.0, (2010, 2030)),
+    "drive": ("drive", "choice", 1.0, ("FWD", "RWD")),
+    "mass_kg": ("mass_kg", _NUM, 1.0, (700, 4000)),
+    "mass_basis": ("mass_basis", "choice", 1.0, ("EU", "DIN")),
+    "drag_coefficient": ("drag_coefficient", _NUM, 1.0, (0.15, 0.5)),
+    "frontal_area_m2": ("frontal_area_m2", _NUM, 1.0, (1.5, 4.0)),
+    "width_m": ("width_m", _NUM, 1.0, (1.4, 2.3)),
+    "height_m": ("height_m", _NUM, 1.0, (1.1, 2.2)),
+    "wheelbase_m": ("wheelbase_m", _NUM, 1.0, (2.0, 3.6)),
+    "tire_front": ("tire_front", "str", 1.0, None),
+    "tire_rear": ("tire_rear", "str", 1.0, None),
+    "motor_type": ("motor_type", "choice", 1.0, ("PMSM", "EESM", "ASM")),
+    "motor_power_kw": ("motor_power_w", _NUM, 1000.0, (20, 800)),
+    "motor_torque_nm": ("motor_torque_nm", _NUM, 1.0, (50, 1500)),
+    "motor_max_speed_rpm": ("motor_max_speed_rpm", _NUM, 1.0, (5000, 30000)),
+    "gear_ratio": ("gear_ratio", _NUM, 1.0, (4, 20)),
+    "chemistry": ("chemistry", "choice", 1.0, ("NMC", "LFP")),
+    "voltage_class_v": ("voltage_class_v", "int", 1.0, (400, 800)),
+    "usable_energy_kwh": ("usable_energy_wh", _NUM, 1000.0, (10, 200)),
+    "wltp_consumption_wh_per_km": ("wltp_consumption_wh_per_km", _NUM, 1.0, (80, 400)),
+    "wltp_range_km": ("wltp_range_km", _NUM, 1.0, (50, 1000)),
+    "t_0_100kmh_s": ("t_0_100kmh_s", _NUM, 1.0, (1.5, 20)),
+    "top_speed_kmh": ("top_speed_kmh", _NUM, 1.0, (80, 400)),
+    "top_speed_governed": ("top_speed_governed", "choice", 1.0, ("yes", "no", "unknown")),
+    "confidence": ("confidence", "str", 1.0, None),
+    "notes": ("notes", "str", 1.0, None),
+}
+_REQUIRED = {
+    "key", "name", "drive", "mass_kg", "mass_basis", "drag_coefficient", "width_m", "height_m", "wheelbase_m",
+    "tire_front", "motor_type", "motor_power_kw", "motor_torque_nm", "chemistry", "voltage_class_v",
+    "usable_energy_kwh", "top_speed_kmh", "top_speed_governed",
+}
+SOURCE_PREFIX = "src_"
+
+
+def data_path() -> Path:
+    return Path(str(resources.files(DATA_PACKAGE).joinpath(CSV_NAME)))
+
+
+def _parse_cell(path: str, row_no: int, key: str, column: str, text: str) -> Any:
+    fname, kind, scale, allowed = _COLUMNS[column]
+    where = f"{path}: row {row_no} ({key}), column '{column}'"
+    if kind == "str":
+        return text
+    if kind == "choice":
+        if text not in allowed:
+            close = difflib.get_close_matches(text, allowed, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise InputError([f"{where}: '{text}' is not one of {', '.join(allowed)}{hint}"])
+        return text
+    try:
+        val = float(text)
+    except ValueError:
+        raise InputError([f"{where}: '{text}' is not a number"]) from None
+    lo, hi = allowed
+    if kind == "int":
+        if val != int(val) or (column == "voltage_class_v" and int(val) not in (400, 800)):
+            raise InputError([f"{where}: '{text}' must be an integer" + (" (400 or 800)" if column == "voltage_class_v" else "")])
+        val = int(val)
+    if not lo <= val <= hi:
+        raise InputError([f"{where}: {text} outside the allowed range {lo}..{hi}"])
+    return val * scale if kind == _NUM else val
+
+
+def load_real_cars(path: str | Path | None = None) -> list[CarSpec]:
+    """Read the real-car dataset (default: the shipped ``real_cars.csv``).
+
+    Every row must give the required columns and a non-empty source for each value
+    group it fills (``src_mass``, ``src_aero``, ``src_dimensions``, ``src_tires``,
+    ``src_powertrain``, ``src_battery``, ``src_wltp``, ``src_performance``).
+    """
+    p = Path(path) if path is not None else data_path()
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError([f"{p}: cannot read file ({exc.strerror})"]) from None
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    reader = csv.DictReader(lines)
+    header = reader.fieldnames or []
+    problems = []
+    for col in header:
+        if col not in _COLUMNS and not col.startswith(SOURCE_PREFIX):
+            close = difflib.get_close_matches(col, list(_COLUMNS), n=1)
+            problems.append(f"{p}: unknown column '{col}'" + (f"; did you mean '{close[0]}'?" if close else ""))
+    for col in sorted(_REQUIRED - set(header)):
+        problems.append(f"{p}: required column '{col}' is missing")
+    if problems:
+        raise InputError(problems)
+    cars: list[CarSpec] = []
+    seen: set[str] = set()
+    for i, row in enumerate(reader, start=2):
+        key = (row.get("key") or "").strip()
+        vals: dict[str, Any] = {}
+        sources: dict[str, str] = {}
+        for col, raw in row.items():
+            text = (raw or "").strip()
+            if col.startswith(SOURCE_PREFIX):
+                if text:
+                    sources[col[len(SOURCE_PREFIX):]] = text
+                continue
+            if not text:
+                if col in _REQUIRED:
+                    problems.append(f"{p}: row {i} ({key}), column '{col}': required value is empty")
+                continue
+            try:
+                vals[_COLUMNS[col][0]] = _parse_cell(str(p), i, key, col, text)
+            except InputError as err:
+                problems.extend(err.problems)
+        for group in ("mass", "aero", "dimensions", "tires", "powertrain", "battery", "performance"):
+            if group not in sources:
+                problems.append(f"{p}: row {i} ({key}): column 'src_{group}' (the source of these values) is empty")
+        if any(k in vals for k in ("wltp_consumption_wh_per_km", "wltp_range_km")) and "wltp" not in sources:
+            problems.append(f"{p}: row {i} ({key}): WLTP figures given without a source in 'src_wltp'")
+        if key in seen:
+            problems.append(f"{p}: row {i}: duplicate key '{key}'")
+        seen.add(key)
+        if not problems:
+            cars.append(CarSpec(**vals, sources=sources))
+    if problems:
+        raise InputError(problems)
+    return cars
+
+
+# ---------------------------------------------------------------------------------- converter
+# Normalised LFP/graphite OCV shape (OCV - Vmin)/(Vmax - Vmin) on bevtarget's SoC points:
+# engineering estimate of published LFP pseudo-OCV curves (plateau 3.25-3.33 V in a
+# 2.5-3.65 V window). NMC uses the kernel's generic shape (components.maps.OCV_SHAPE).
+LFP_OCV_SHAPE = [0.0, 0.55, 0.62, 0.645, 0.65, 0.655, 0.66, 0.665, 0.67, 0.68, 0.69, 0.70, 0.705, 0.72, 1.0]
+
+
+def _ocv_shape(chemistry: str) -> list[float]:
+    return LFP_OCV_SHAPE if chemistry == "LFP" else list(OCV_SHAPE)
+
+
+def _mean_ocv(chemistry: str, soc_min: float, soc_max: float) -> tuple[float, float]:
+    """(mean OCV over the window, OCV at soc_max) [V] of the chemistry's default cell."""
+    vmin, _, vmax = default("cell_voltage_window_v")[chemistry]
+    s = np.linspace(soc_min, soc_max, 401)
+    u = vmin + (vmax - vmin) * np.interp(s, OCV_SOC, _ocv_shape(chemistry))
+    return float(np.trapezoid(u, s) / (soc_max - soc_min)), float(u[-1])
+
+
+def drivetrain_speeds(spec: CarSpec, radius_m: float) -> tuple[float, float, str]:
+    """(gear ratio, motor max speed [rpm], how they were set) by the documented rules."""
+    v_top = spec.top_speed_kmh / 3.6
+    margin = default("top_speed_margin")
+    if spec.gear_ratio is not None and spec.motor_max_speed_rpm is not None:
+        return spec.gear_ratio, spec.motor_max_speed_rpm, "gear ratio and motor speed published"
+    if spec.gear_ratio is not None:
+        w = margin * v_top / radius_m * spec.gear_ratio
+        return spec.gear_ratio, w / RPM_TO_RAD_S, "gear ratio published; motor speed limit = 1.1 x top speed"
+    w_max = (spec.motor_max_speed_rpm or default("motor_max_speed_rpm")) * RPM_TO_RAD_S
+    g = w_max * radius_m / (margin * v_top)
+    how = "motor speed published" if spec.motor_max_speed_rpm else "motor speed default 16 000 rpm"
+    return g, w_max / RPM_TO_RAD_S, how + "; gear ratio puts it at 1.1 x top speed"
+
+
+def _src(spec: CarSpec, group: str) -> str:
+    return spec.sources.get(group, "")
+
+
+def car_to_vehicle(spec: CarSpec, *, payload_kg: float = 0.0, governor: bool = True) -> Vehicle:
+    """The bevtarget ``Vehicle`` of a real car, with the shared ``DEFAULTS``.
+
+    Parameters
+    ----------
+    spec : CarSpec
+        Public data of the car.
+    payload_kg : float
+        Test load above the mass in running order [kg] (``DEFAULTS['wltp_payload_kg']``
+        for the WLTC).
+    governor : bool
+        Use the published top speed as the speed governor when the manufacturer
+        documents it as electronically limited (``top_speed_governed == "yes"``).
+    """
+    d = default
+    curb = spec.mass_kg - DRIVER_MASS_KG if spec.mass_basis == "EU" else spec.mass_kg
+    area = spec.frontal_area_m2 or d("frontal_area_factor") * spec.width_m * spec.height_m
+    driven_tire = spec.tire_rear if (spec.drive == "RWD" and spec.tire_rear) else spec.tire_front
+    r = spec.rolling_radius_m or radius_from_size(driven_tire)
+    gear, w_max_rpm, speed_rule = drivetrain_speeds(spec, r)
+    eff_m = spec.motor_peak_efficiency or d("motor_peak_efficiency")[spec.motor_type]
+    eff_i = spec.inverter_peak_efficiency or d("inverter_peak_efficiency")
+    # battery
+    chem = spec.chemistry
+    vmin, vnom, vmax = d("cell_voltage_window_v")[chem]
+    ns = d("cells_series")[(chem, spec.voltage_class_v)]
+    soc_min = 0.03 if spec.soc_min is None else spec.soc_min
+    soc_max = 0.97 if spec.soc_max is None else spec.soc_max
+    u_mean, u_full = _mean_ocv(chem, soc_min, soc_max)
+    cap_ah = spec.usable_energy_wh / (ns * u_mean * (soc_max - soc_min))
+    r0 = d("cell_specific_resistance_ohm_ah") / cap_ah
+    p_bat = spec.battery_power_w or spec.motor_power_w * d("battery_power_over_motor_power")
+    pc = p_bat / ns  # per cell (one string)
+    disc = u_full * u_full - 4.0 * r0 * pc
+    i_pulse = (u_full - math.sqrt(disc)) / (2.0 * r0) if disc > 0 else u_full / (2.0 * r0)
+    i_pulse = min(i_pulse, (u_full - vmin) / r0)
+    c_cont, c_pulse = d("charge_c_rate")
+    cell_mass = cap_ah * vnom / d("cell_specific_energy_wh_per_kg")[chem]
+    ocv = {"x_name": "soc", "y_name": "ocv_v", "x": list(OCV_SOC),
+           "y": [vmin + (vmax - vmin) * u for u in _ocv_shape(chem)]}
+    tire = {
+        "size": spec.tire_front,
+        "rolling_resistance_kg_per_t": spec.rolling_resistance_kg_per_t or d("rolling_resistance_kg_per_t"),
+        "friction_coefficient": spec.friction_coefficient or d("friction_coefficient"),
+    }
+    if spec.rolling_radius_m is not None:
+        tire["rolling_radius_m"] = spec.rolling_radius_m
+    tire_r = dict(tire, size=spec.tire_rear or spec.tire_front)  # radius from its own size unless overridden
+    drive = {
+        "motor": {
+            "name": f"{spec.motor_type} {spec.motor_power_w / 1000:.0f} kW / {spec.motor_torque_nm:.0f} N·m",
+            "peak_torque_nm": spec.motor_torque_nm, "peak_power_w": spec.motor_power_w,
+            "max_speed_rpm": w_max_rpm, "peak_efficiency": eff_m,
+            "mass_kg": max(30.0, 0.3 * spec.motor_power_w / 1000.0),
+        },
+        "inverter": {"peak_efficiency": eff_i},
+        "transmission": {
+            "ratio": gear, "efficiency": spec.transmission_efficiency or d("transmission_efficiency"),
+            "max_input_torque_nm": spec.motor_torque_nm, "max_input_speed_rpm": w_max_rpm,
+        },
+    }
+    wf = spec.front_weight_fraction or (
+        d("front_weight_fraction_fwd") if spec.drive == "FWD" else d("front_weight_fraction_rwd"))
+    governed = governor and spec.top_speed_governed == "yes"
+    sources = {
+        "body.curb_mass_kg": f"{_src(spec, 'mass')} ({spec.mass_basis} basis" + (", minus 75 kg driver)" if spec.mass_basis == "EU" else ")"),
+        "body.drag_coefficient": _src(spec, "aero"),
+        "body.frontal_area_m2": _src(spec, "aero") if spec.frontal_area_m2 else f"0.84 x W x H ({_src(spec, 'dimensions')})",
+        "body.wheelbase_m": _src(spec, "dimensions"),
+        "front.tire.size": _src(spec, "tires"),
+        "drive.motor.peak_power_w": _src(spec, "powertrain"),
+        "drive.transmission.ratio": _src(spec, "powertrain") if spec.gear_ratio else "validation default (see DEFAULTS)",
+        "drive.motor.max_speed_rpm": speed_rule,
+        "battery": f"usable energy: {_src(spec, 'battery')}; cell: validation defaults ({chem}, {spec.voltage_class_v} V class)",
+        "control.speed_governor_kmh": _src(spec, "performance") if governed else "none",
+        "defaults": "bevtarget.validation.realcars.DEFAULTS",
+    }
+    data: dict[str, Any] = {
+        "name": spec.name,
+        "description": f"real car '{spec.key}' from the validation dataset, built with the shared defaults",
+        "sources": {k: v for k, v in sources.items() if v},
+        "body": {
+            "curb_mass_kg": curb, "driver_mass_kg": DRIVER_MASS_KG, "payload_kg": payload_kg,
+            "drag_coefficient": spec.drag_coefficient, "frontal_area_m2": area,
+            "cg_height_m": spec.cg_height_m or d("cg_height_fraction") * spec.height_m,
+            "wheelbase_m": spec.wheelbase_m, "front_weight_fraction": wf,
+            "wheel_inertia_kgm2": spec.wheel_inertia_kgm2 if spec.wheel_inertia_kgm2 is not None else d("wheel_inertia_kgm2"),
+        },
+        "front": {"tire": tire, "drive": drive if spec.drive == "FWD" else None},
+        "rear": {"tire": tire_r, "drive": drive if spec.drive == "RWD" else None},
+        "battery": {
+            "cell": {
+                "name": f"{chem} cell (validation default)", "capacity_ah": cap_ah,
+                "nominal_voltage_v": vnom, "min_voltage_v": vmin, "max_voltage_v": vmax,
+                "max_continuous_discharge_a": d("continuous_over_pulse_current") * i_pulse,
+                "max_pulse_discharge_a": i_pulse,
+                "max_continuous_charge_a": c_cont * cap_ah, "max_pulse_charge_a": c_pulse * cap_ah,
+                "mass_kg": cell_mass, "dc_resistance_ohm": r0, "ocv": ocv,
+            },
+            "pack": {"cells_series": ns, "cells_parallel": 1, "soc_min": soc_min, "soc_max": soc_max},
+        },
+        "auxiliaries": {"lv_load_w": d("lv_load_w"), "hv_load_w": 0.0},
+        "control": {"torque_split": "fixed", "front_torque_share": 1.0 if spec.drive == "FWD" else 0.0,
+                    "speed_governor_kmh": spec.top_speed_kmh if governed else None},
+    }
+    return parse_vehicle(data, f"real car '{spec.key}'")
+
+
+# ---------------------------------------------------------------------------------- runner
+FIGURES = {
+    # published CarSpec field -> (simulated figure key, label)
+    "wltp_consumption_wh_per_km": ("wltc_consumption_grid_wh_per_km", "WLTP consumption (grid) [Wh/km]"),
+    "wltp_range_km": ("wltc_range_km", "WLTP range [km]"),
+    "t_0_100kmh_s": ("t_0_100kmh_s", "0-100 km/h [s]"),
+    "top_speed_kmh": ("top_speed_kmh", "Top speed [km/h]"),
+}
+
+
+def simulate_car(spec: CarSpec) -> dict[str, Any]:
+    """Simulated figures of one car (module-level so it runs in worker processes)."""
+    from bevtarget.procedures.status import run_status
+
+    v_mro = car_to_vehicle(spec)
+    v_wltp = car_to_vehicle(spec, payload_kg=default("wltp_payload_kg"))
+    s_w = run_status(v_wltp, tests=["wltc"])
+    s_a = run_status(v_mro, tests=["acceleration", "top_speed"])
+    free = with_overrides(v_mro, {"control.speed_governor_kmh": None})
+    s_free = run_status(free, tests=["top_speed"])
+    out = {
+        "key": spec.key,
+        "wltc_consumption_grid_wh_per_km": s_w.figures["wltc_consumption_grid_wh_per_km"],
+        "wltc_consumption_battery_wh_per_km": s_w.figures["wltc_consumption_battery_wh_per_km"],
+        "wltc_range_km": s_w.figures["wltc_range_km"],
+        "ac_charge_efficiency": s_w.info.get("wltc.ac_charge_efficiency"),
+        "t_0_100kmh_s": s_a.figures["t_0_100kmh_s"],
+        "top_speed_kmh": s_a.figures["top_speed_kmh"],
+        "top_speed_limiter": s_a.info.get("top_speed.top_speed_limiter"),
+        "top_speed_ungoverned_kmh": s_free.figures["top_speed_kmh"],
+        "energy_audit_max_rel_error": max(s_w.figures["energy_audit_max_rel_error"],
+                                          s_a.figures["energy_audit_max_rel_error"]),
+    }
+    return out
+
+
+@dataclass(frozen=True)
+class ValidationReport:
+    """Per-car errors and the MAPE per figure.
+
+    ``table``: one row per car and figure (published, simulated, error_pct, governed).
+    ``mape_pct``: figure -> mean absolute percentage error over the cars that publish
+    it; ``top_speed_kmh`` over the cars whose top speed is NOT documented as governed
+    (None when there are none), ``top_speed_governed_kmh`` over the governed ones.
+    """
+
+    table: pd.DataFrame
+    simulated: dict[str, dict[str, Any]]
+    mape_pct: dict[str, float | None]
+    counts: dict[str, int]
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {"mape_pct": self.mape_pct, "counts": self.counts,
+                "cars": {k: {kk: (float(vv) if isinstance(vv, int | float) and vv is not None else vv)
+                             for kk, vv in v.items()} for k, v in self.simulated.items()}}
+
+
+def _mape(errors: list[float]) -> float | None:
+    return float(np.mean(np.abs(errors))) if errors else None
+
+
+def run_validation(cars: list[CarSpec] | None = None, *, workers: int | None = 1) -> ValidationReport:
+    """Simulate every car and compare with its published figures."""
+    from bevtarget.parallel import map_unordered
+
+    cars = load_real_cars() if cars is None else cars
+    sims: dict[str, dict[str, Any]] = {}
+    for i, res in map_unordered(simulate_car, cars, workers=workers, chunk_size=2):
+        sims[cars[i].key] = res
+    rows = []
+    for c in cars:
+        s = sims[c.key]
+        for pub_field, (sim_key, label) in FIGURES.items():
+            pub = getattr(c, pub_field)
+            sim = s[sim_key]
+            if pub is None:
+                continue
+            err = None if sim is None else 100.0 * (sim - pub) / pub
+            rows.append({"car": c.key, "name": c.name, "figure": pub_field, "label": label, "published": pub,
+                         "simulated": sim, "error_pct": err,
+                         "governed": c.top_speed_governed == "yes" if pub_field == "top_speed_kmh" else None})
+    table = pd.DataFrame(rows)
+    mape: dict[str, float | None] = {}
+    counts: dict[str, int] = {}
+    for f in FIGURES:
+        sub = table[table["figure"] == f]
+        if f == "top_speed_kmh":
+            free = sub[~sub["governed"].astype(bool)]
+            gov = sub[sub["governed"].astype(bool)]
+            mape[f] = _mape(free["error_pct"].dropna().tolist())
+            counts[f] = len(free)
+            mape["top_speed_governed_kmh"] = _mape(gov["error_pct"].dropna().tolist())
+            counts["top_speed_governed_kmh"] = len(gov)
+        else:
+            errs = sub["error_pct"].tolist()
+            if any(e is None or (isinstance(e, float) and math.isnan(e)) for e in errs):
+                mape[f] = math.inf  # a figure not reached counts as a failure
+            else:
+                mape[f] = _mape(errs)
+            counts[f] = len(sub)
+    return ValidationReport(table, sims, mape, counts)
+
+
+def format_report(rep: ValidationReport) -> str:
+    """Markdown tables: per car and figure, then the MAPE."""
+    lines = ["| Car | Figure | Published | Simulated | Error [%] |", "|---|---|---:|---:|---:|"]
+    for _, r in rep.table.iterrows():
+        sim = "not reached" if r["simulated"] is None else f"{r['simulated']:.1f}"
+        err = "" if r["error_pct"] is None else f"{r['error_pct']:+.1f}"
+        tag = " (governed)" if r["governed"] is True else ""
+        lines.append(f"| {r['name']} | {r['label']}{tag} | {r['published']:.1f} | {sim} | {err} |")
+    lines += ["", "| Figure | MAPE [%] | Cars |", "|---|---:|---:|"]
+    for k, v in rep.mape_pct.items():
+        lines.append(f"| {k} | {'n/a' if v is None else f'{v:.2f}'} | {rep.counts.get(k, 0)} |")
+    return "\n".join(lines)
+
+
+def main() -> None:  # pragma: no cover - exercised by the docs command
+    import argparse
+
+    ap = argparse.ArgumentParser(description="Simulate the real-car dataset and report errors and MAPE.")
+    ap.add_argument("--csv", default=None, help="dataset (default: the shipped real_cars.csv)")
+    ap.add_argument("--workers", type=int, default=1)
+    a = ap.parse_args()
+    rep = run_validation(load_real_cars(a.csv), workers=a.workers)
+    print(format_report(rep))
+    extra = {k: {"top_speed_ungoverned_kmh": v["top_speed_ungoverned_kmh"], "limiter": v["top_speed_limiter"],
+                 "ac_charge_efficiency": v["ac_charge_efficiency"],
+                 "wltc_consumption_battery_wh_per_km": v["wltc_consumption_battery_wh_per_km"]}
+             for k, v in rep.simulated.items()}
+    print()
+    print("| Car | Battery Wh/km | AC charge eff. | Limiter | Ungoverned top speed [km/h] |")
+    print("|---|---:|---:|---|---:|")
+    for k, v in extra.items():
+        print(f"| {k} | {v['wltc_consumption_battery_wh_per_km']:.1f} | {v['ac_charge_efficiency']:.3f} | "
+              f"{v['limiter']} | {v['top_speed_ungoverned_kmh']:.1f} |")
+    print(json.dumps(rep.to_json_dict()))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
