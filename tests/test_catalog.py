@@ -86,6 +86,16 @@ def test_pack_mass_energy_cost_are_derived():
     assert cat.motors[1].mass_kg == 45 and cat.transmissions[1].mass_kg == 25
 
 
+def test_every_entry_has_mass_cost_and_sources():
+    cat = load_catalog()
+    for kind, table in cat.kinds().items():
+        for e in table.values():
+            assert e.mass_kg >= 0 and e.cost_usd >= 0, kind
+            assert e.sources, kind
+    assert cat.cells["lg_m50"].cost_usd == pytest.approx(5.0 * 3.63 / 1000 * 108)  # one cell
+    assert "cell_entry.cell.capacity_ah" in cat.packs[5].sources
+
+
 def test_catalog_hash_and_version():
     cat = load_catalog()
     assert len(cat.content_hash) == 64 and int(cat.content_hash, 16) >= 0

@@ -103,6 +103,9 @@ def test_build_writes_codes_parameters_figures_and_metadata(small_db: Path) -> N
         assert c in df.columns, c
     for c in FIGURES:
         assert c in df.columns, c
+    for _, row in df.iterrows():  # every NULL figure says why
+        why = reasons_of(row)
+        assert all(k in why and why[k] for k in FIGURES if pd.isna(row[k])), row["code"]
     assert df["wltc_range_km"].between(100, 1000).all()
     assert df["t_0_100kmh_s"].between(1.5, 15).all()
     info = database_info(small_db)
@@ -175,6 +178,8 @@ def test_kill_9_then_resume_loses_and_duplicates_nothing(tmp_path: Path) -> None
     proc = subprocess.Popen(_cli("db", "build", "--db", str(path), "--limit", "40", "--workers", "1"),
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     _wait_progress(path, proc, 16)  # the first batch (16 rows) is committed
+    with pytest.raises(InputError, match="in use by another process"):  # one writer at a time
+        build_database(path, workers=1, progress=False, limit=40)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     killed = _rows(path)
@@ -195,7 +200,7 @@ def test_kill_9_then_resume_loses_and_duplicates_nothing(tmp_path: Path) -> None
     _assert_same_rows(_rows(ref), df, check)
 
 
-def test_ctrl_c_stops_workers_saves_rows_and_resumes(tmp_path: Path) -> None:
+def test_ctrl_c_stops_workers_saves_rows_and_resumes(small_db: Path, tmp_path: Path) -> None:
     path = tmp_path / "c.duckdb"
     env = {**os.environ, "BEVTARGET_HOME": str(tmp_path)}
     proc = subprocess.Popen(_cli("db", "build", "--db", str(path), "--limit", "64", "--workers", "2"),
@@ -212,7 +217,9 @@ def test_ctrl_c_stops_workers_saves_rows_and_resumes(tmp_path: Path) -> None:
     assert database_info(path)["metadata"]["build"]["state"] == "interrupted"
     rep = build_database(path, workers=1, progress=False, limit=64)
     assert rep.skipped == len(saved) and rep.complete == 64
-    assert len(_rows(path)) == 64
+    df = _rows(path)
+    assert len(df) == 64 and df["code"].is_unique
+    _assert_same_rows(_rows(small_db), df, SPACE[:6])  # worker processes give the in-process numbers
 
 
 def test_dask_local_cluster_gives_the_same_rows(small_db: Path, tmp_path: Path) -> None:

@@ -160,3 +160,13 @@ def test_maps_from_csv_files_beside_the_vehicle(tmp_path):
     d["battery"]["cell"]["ocv"] = "bad.csv"
     with pytest.raises(InputError, match="line 2: every value must be a number"):
         load_vehicle(_write(tmp_path, d))
+
+
+def test_generated_ocv_refused_for_other_chemistry(tmp_path):
+    d = _example_dict()
+    # an LFP-like nominal voltage with an NMC window: the generic NMC curve cannot represent it
+    d["battery"]["cell"].update(nominal_voltage_v=3.2, min_voltage_v=2.5, max_voltage_v=4.2)
+    d["battery"]["cell"]["ocv"] = None
+    del d["battery"]["cell"]["ocv"]
+    with pytest.raises(InputError, match="give the cell's ocv map"):
+        load_vehicle(_write(tmp_path, d))

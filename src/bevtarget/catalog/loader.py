@@ -16,7 +16,6 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
 import yaml
@@ -95,9 +94,9 @@ class BatteryPack:
     def usable_energy_kwh(self) -> float:
         # the vehicle model's own UBE definition (one implementation); it reads only
         # ``.battery`` of the vehicle it is given
-        from bevtarget.sim.compile import usable_energy_wh
+        from bevtarget.sim.compile import battery_usable_energy_wh
 
-        return usable_energy_wh(SimpleNamespace(battery=self.battery)) / 1000.0  # type: ignore[arg-type]
+        return battery_usable_energy_wh(self.battery) / 1000.0
 
     @property
     def nominal_voltage_v(self) -> float:
@@ -110,8 +109,9 @@ class BatteryPack:
 
     @property
     def sources(self) -> dict[str, str]:
-        out = {f"pack.{k}" if not k.startswith("pack") else k: v for k, v in self.entry.sources.items()}
-        out.update({k if k.startswith("cell") else f"cell.{k}": v for k, v in self.cell_entry.sources.items()})
+        """The pack entry's sources, and the cell entry's under ``cell_entry.``."""
+        out = dict(self.entry.sources)
+        out.update({f"cell_entry.{k}": v for k, v in self.cell_entry.sources.items()})
         return out
 
 

@@ -74,6 +74,15 @@ class CellEntry(Strict):
     cost_usd_per_kwh: float = Field(gt=0, lt=2000, description="cell price per kWh of nominal energy")
     sources: dict[str, str]
 
+    @property
+    def mass_kg(self) -> float:
+        return self.cell.mass_kg
+
+    @property
+    def cost_usd(self) -> float:
+        """Price of one cell: nominal energy x cost_usd_per_kwh."""
+        return self.cell.capacity_ah * self.cell.nominal_voltage_v / 1000.0 * self.cost_usd_per_kwh
+
 
 class PackEntry(Entry):
     """HVBS code: a pack of ``cells_series`` x ``cells_parallel`` cells of one cell type."""
@@ -103,11 +112,25 @@ class BodyEntry(Entry):
         None, gt=0, lt=10, description="the wheelbase as the thesis (Table 11) writes it, when the entry uses another"
     )
 
+    @property
+    def mass_kg(self) -> float:
+        return self.non_powertrain_mass_kg
+
 
 class AeroEntry(Entry):
     """AERO code: drag coefficient and frontal area."""
 
     aero: AeroFields  # type: ignore[valid-type]
+
+    @property
+    def mass_kg(self) -> float:
+        """0: the aero parts are in the body's non-powertrain mass."""
+        return 0.0
+
+    @property
+    def cost_usd(self) -> float:
+        """0: in the body's glider cost."""
+        return 0.0
 
 
 class WheelEntry(Entry):
@@ -115,6 +138,16 @@ class WheelEntry(Entry):
 
     tire: Tire
     wheel_inertia_kgm2: float = Field(gt=0, le=10, description=WHEEL_INERTIA_FIELD.description)
+
+    @property
+    def mass_kg(self) -> float:
+        """0: the wheels are in the body's non-powertrain mass (spec Table 11 'NePT mass')."""
+        return 0.0
+
+    @property
+    def cost_usd(self) -> float:
+        """0: in the body's glider cost."""
+        return 0.0
 
 
 # ------------------------------------------------------------------- drive

@@ -167,11 +167,7 @@ def _summary(kind: str, e: Any) -> str:
 
 
 def _mass_cost(kind: str, e: Any) -> tuple[float | None, float | None]:
-    if kind == "cells":
-        return e.cell.mass_kg, None
-    if kind == "bodies":
-        return e.non_powertrain_mass_kg, e.cost_usd
-    if kind in ("aero", "wheels"):
+    if kind in ("aero", "wheels"):  # included in the body's mass and glider cost
         return None, None
     return e.mass_kg, e.cost_usd
 

@@ -14,7 +14,7 @@ db_app = typer.Typer(
     no_args_is_help=True,
 )
 
-_DB_HELP = "Database file (default: $BEVTARGET_HOME/architectures.duckdb, i.e. ~/.bevtarget/architectures.duckdb)"
+_DB_HELP = "Database file (default: $BEVTARGET_HOME/architectures.duckdb, BEVTARGET_HOME defaults to ~/.bevtarget)"
 
 
 @db_app.command("build")
@@ -40,7 +40,7 @@ def build(
                              force=force)
     except KeyboardInterrupt:
         err_console.print("[yellow]interrupted:[/] the architectures finished so far are saved; "
-                          "run the same command again to resume.", highlight=False)
+                          "run the same command again to resume.", highlight=False, soft_wrap=True)
         raise typer.Exit(130) from None
     if as_json:
         print_json(rep.to_dict())
@@ -50,10 +50,10 @@ def build(
         f"{rep.path}: {rep.complete} of {rep.space_size} architectures complete; this run computed {rep.computed} "
         f"({rep.ok} ok, {rep.failed} failed) and skipped {rep.skipped} already done, in {rep.build_s:.1f} s {where} "
         f"({rep.status_ms_per_architecture:.0f} ms per status, {rep.wall_ms_per_architecture:.0f} ms wall each)",
-        highlight=False,
+        highlight=False, soft_wrap=True,
     )
     for code, err in list(rep.failures.items())[:10]:
-        console.print(f"  [red]failed[/] {code}: {err}", highlight=False)
+        console.print(f"  [red]failed[/] {code}: {err}", highlight=False, soft_wrap=True)
     if len(rep.failures) > 10:
         console.print(f"  ... and {len(rep.failures) - 10} more (see the 'error' column)")
 
@@ -74,27 +74,27 @@ def info(
             raise typer.Exit(1)
         return
     if not d["exists"]:
-        err_console.print(f"{d['path']}: no database yet; run `bevtarget db build`", highlight=False)
+        err_console.print(f"{d['path']}: no database yet; run `bevtarget db build`", highlight=False, soft_wrap=True)
         raise typer.Exit(1)
     if "architectures" not in d:
         b = d.get("building", {})
         console.print(f"{d['path']}: a build is writing it ({b.get('done', '?')} of {b.get('total', '?')} done)",
-                      highlight=False)
+                      highlight=False, soft_wrap=True)
         return
     meta = d.get("metadata", {})
-    console.print(f"[bold]{d['path']}[/]", highlight=False)
+    console.print(f"[bold]{d['path']}[/]", highlight=False, soft_wrap=True)
     console.print(f"architectures: {d['architectures']} ({d['ok']} ok, {d['failed']} failed), "
-                  f"complete {d['complete']} of {d.get('space_size', '?')}", highlight=False)
+                  f"complete {d['complete']} of {d.get('space_size', '?')}", highlight=False, soft_wrap=True)
     for k in ("catalog_version", "catalog_hash", "model_version", "package_version", "created_at", "updated_at",
               "build_finished_at"):
         if k in meta:
-            console.print(f"{k}: {meta[k]}", highlight=False)
+            console.print(f"{k}: {meta[k]}", highlight=False, soft_wrap=True)
     if d.get("mismatch"):
         console.print("[yellow]built with another catalog/model than the installed one:[/] "
-                      + "; ".join(d["mismatch"]), highlight=False)
+                      + "; ".join(d["mismatch"]), highlight=False, soft_wrap=True)
     if "building" in d:
         console.print(f"a build is running: {d['building'].get('done')} of {d['building'].get('total')}",
-                      highlight=False)
+                      highlight=False, soft_wrap=True)
 
 
 @db_app.command("export")
@@ -110,7 +110,7 @@ def export(
     from bevtarget.database import export_database
 
     path = export_database(out, fmt, db, layout=layout)
-    console.print(f"wrote {path}", highlight=False)
+    console.print(f"wrote {path}", highlight=False, soft_wrap=True)
 
 
 def register(app: typer.Typer) -> None:

@@ -65,7 +65,6 @@ class BuildReport:
     wall_ms_per_architecture: float  # build_s / computed (what the parallelism buys)
     workers: int | None
     scheduler: str | None
-    interrupted: bool = False
     failures: dict[str, str] = field(default_factory=dict)  # code -> error, this call
 
     def to_dict(self) -> dict[str, Any]:
@@ -313,11 +312,6 @@ def build_database(path: str | Path | None = None, rules: Any = None, workers: i
     t_start = time.perf_counter()
     path = Path(path) if path is not None else default_db_path()
     path.parent.mkdir(parents=True, exist_ok=True)
-    busy = store.read_progress(path)
-    if busy is not None and int(busy.get("pid", -1)) != os.getpid():
-        raise store.DatabaseBusy(f"{path}: a build (process {busy['pid']}) is writing this database "
-                                 f"({busy.get('done')} of {busy.get('total')} done); wait for it or stop it")
-
     catalog = load_catalog()
     space = _space(rules)
     index = {c: i for i, c in enumerate(space)}
@@ -338,7 +332,42 @@ def build_database(path: str | Path | None = None, rules: Any = None, workers: i
         "settings": _canonical(cfg),
     }
 
-    con = store.connect(path)
+    with _exclusive(path):
+        return _build(path, catalog, space, index, targets, expected, cfg, limit, force, workers, scheduler,
+                      progress, on_progress, batch_rows, batch_s, chunk_size, t_start)
+
+
+_BUILDING: set[str] = set()
+_BUILDING_LOCK = threading.Lock()
+
+
+@contextmanager
+def _exclusive(path: Path) -> Iterator[None]:
+    """One build per file: DuckDB's file lock keeps other processes out, this keeps other threads out."""
+    key = str(path.resolve())
+    with _BUILDING_LOCK:
+        if key in _BUILDING:
+            raise store.DatabaseBusy(f"{path}: a build in this process is already writing this database")
+        _BUILDING.add(key)
+    try:
+        yield
+    finally:
+        with _BUILDING_LOCK:
+            _BUILDING.discard(key)
+
+
+def _build(path: Path, catalog: Any, space: list[str], index: dict[str, int], targets: list[str],
+           expected: dict[str, str], cfg: dict[str, Any], limit: int | None, force: bool, workers: int | None,
+           scheduler: str | None, progress: bool, on_progress: ProgressCallback | None, batch_rows: int,
+           batch_s: float, chunk_size: int, t_start: float) -> BuildReport:
+    try:
+        con = store.connect(path)
+    except store.DatabaseBusy as exc:
+        running = store.read_progress(path)
+        if running is not None:
+            exc.problems.append(f"a build (process {running.get('pid')}) is writing it: "
+                                f"{running.get('done')} of {running.get('total')} done")
+        raise
     try:
         if store.has_tables(con):
             diffs = _check_match(path, store.read_metadata(con), expected)
@@ -392,7 +421,6 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
     elapsed_ms: list[float] = []
     failures: dict[str, str] = {}
     bad_worker: str | None = None
-    interrupted = False
     prev = _previous_groups(con)
     figure_keys: set[str] = set(prev.get("figures", []))
     param_keys: set[str] = set(prev.get("parameters", []))
@@ -444,7 +472,6 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
                 if len(batch) >= batch_rows or time.monotonic() - last_flush >= batch_s:
                     flush()
     except KeyboardInterrupt:
-        interrupted = True
         flush("interrupted")
         bar.close()
         raise
@@ -463,7 +490,7 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
         failed=failed, complete=complete, build_s=build_s,
         status_ms_per_architecture=(sum(elapsed_ms) / len(elapsed_ms)) if elapsed_ms else 0.0,
         wall_ms_per_architecture=(build_s * 1000.0 / computed) if computed else 0.0,
-        workers=nworkers, scheduler=scheduler, interrupted=interrupted, failures=failures,
+        workers=nworkers, scheduler=scheduler, failures=failures,
     )
 
 

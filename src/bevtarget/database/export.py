@@ -183,7 +183,7 @@ def export_database(out: str | Path, fmt: str | None = None, path: str | Path | 
             if fmt == "parquet":
                 import pyarrow.parquet as pq
 
-                tbl = con.execute(query).to_arrow_table()
+                tbl = con.sql(query).to_arrow_table()
                 tbl = tbl.replace_schema_metadata({**(tbl.schema.metadata or {}),
                                                    b"bevtarget": json.dumps(meta, sort_keys=True).encode()})
                 pq.write_table(tbl, tmp)

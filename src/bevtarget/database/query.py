@@ -52,18 +52,17 @@ def database_info(path: str | Path | None = None, *, check_current: bool = True)
         space it was built for), ``missing`` (space_size - complete), ``metadata`` (every
         entry, JSON values decoded), ``matches_current`` (same catalog hash and model
         version as the installed bevtarget) with ``mismatch`` lines. While a build is
-        writing the file (DuckDB then refuses readers) only ``building`` (its progress)
-        is returned besides ``path`` and ``exists``.
+        writing the file (DuckDB then refuses readers) only ``building`` (its progress:
+        pid, done, total, timestamps) is returned besides ``path`` and ``exists``.
     """
     p = _path(path)
     out: dict[str, Any] = {"path": str(p), "exists": p.exists()}
     if not p.exists():
         return out
-    running = store.read_progress(p)
     try:
         con = store.connect(p, read_only=True)
     except store.DatabaseBusy:
-        out["building"] = running or {"state": "the file is locked by another process"}
+        out["building"] = store.read_progress(p) or {"state": "the file is locked by another process"}
         return out
     try:
         if not store.has_tables(con):
@@ -86,8 +85,6 @@ def database_info(path: str | Path | None = None, *, check_current: bool = True)
         mism = [f"{k}: file {str(meta.get(k))!r}, installed {v!r}" for k, v in cur.items() if str(meta.get(k)) != v]
         out["matches_current"] = not mism
         out["mismatch"] = mism
-    if running is not None:
-        out["building"] = running
     return out
 
 

@@ -87,6 +87,8 @@ def connect(path: Path, *, read_only: bool = False) -> duckdb.DuckDBPyConnection
                 "wait for it to finish or stop it, then try again"
             ) from None
         raise InputError(f"{path}: cannot open the database: {msg}") from None
+    except duckdb.ConnectionException as exc:  # same process, already open with another mode
+        raise DatabaseBusy(f"{path}: the database is open for writing in this process (a build running?): {exc}") from None
     except duckdb.Error as exc:
         raise InputError(f"{path}: not a readable bevtarget database ({exc})") from None
 

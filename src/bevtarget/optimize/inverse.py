@@ -235,6 +235,88 @@ def _solve_1d(ev: _Evaluator, lo: float, hi: float, integer: bool, xtol: float) 
     return x, True, "root found by Brent's method"
 
 
+def _integer_values(ev: _Evaluator, i: int, lo: float, hi: float) -> list[float]:
+    """Relative changes of the whole counts of integer parameter ``i`` within [lo, hi]."""
+    base = float(base_value(get_parameter(ev.free[i]), ev.v))
+    n_lo, n_hi = math.ceil(base * (1 + lo) - 1e-9), math.floor(base * (1 + hi) + 1e-9)
+    return [n / base - 1.0 for n in range(int(n_lo), int(n_hi) + 1)]
+
+
+def _solve_continuous(ev: _Evaluator, x_fixed: np.ndarray, cont: list[int], bounds: list[tuple[float, float]],
+                      s: np.ndarray, scales: np.ndarray, max_evaluations: int, xtol: float) -> tuple[np.ndarray, bool]:
+    """Minimise Σ (x_i / s_i)² over the continuous parameters ``cont`` (others fixed) with margins >= 0."""
+    from scipy.optimize import Bounds, NonlinearConstraint, minimize
+
+    if not cont:
+        return x_fixed, bool((ev.margins(x_fixed) >= 0).all())
+
+    def full(u: np.ndarray) -> np.ndarray:
+        x = x_fixed.copy()
+        x[cont] = u * s[cont]
+        return x
+
+    def cons(u: np.ndarray) -> np.ndarray:
+        mm = ev.margins(full(u))
+        return np.where(np.isfinite(mm), mm, -1e3) / scales
+
+    lb = np.array([bounds[i][0] for i in cont]) / s[cont]
+    ub = np.array([bounds[i][1] for i in cont]) / s[cont]
+    res = minimize(lambda u: float(np.dot(u, u)), np.zeros(len(cont)), method="COBYQA", bounds=Bounds(lb, ub),
+                   constraints=[NonlinearConstraint(cons, 0.0, np.inf)],
+                   options={"maxfev": max_evaluations, "initial_tr_radius": 0.3,
+                            "final_tr_radius": max(xtol / float(s.max()), 1e-6)})
+    x = full(np.clip(res.x, lb, ub))
+    return x, bool((ev.margins(x) >= 0).all())
+
+
+def _solve_nd(ev: _Evaluator, bounds: list[tuple[float, float]], s: np.ndarray, scales: np.ndarray,
+              max_evaluations: int, xtol: float) -> tuple[np.ndarray, bool, str]:
+    """Several parameters or targets: COBYQA over the continuous parameters, whole counts enumerated.
+
+    The integer combinations are visited in order of their own normalised change; the search
+    stops once that alone exceeds the best total found (branch and bound).
+    """
+    import itertools
+
+    ints = [i for i, n in enumerate(ev.free) if get_parameter(n).integer]
+    cont = [i for i in range(len(ev.free)) if i not in ints]
+    grids = [_integer_values(ev, i, *bounds[i]) for i in ints]
+    combos = list(itertools.product(*grids)) if ints else [()]
+    if len(combos) > 400:
+        raise InputError([f"{len(combos)} combinations of whole cell counts: narrow the bounds of "
+                          + ", ".join(ev.free[i] for i in ints)])
+
+    def norm(vals: Sequence[float], idx: list[int]) -> float:
+        return float(sum((v / s[i]) ** 2 for v, i in zip(vals, idx, strict=True)))
+
+    combos.sort(key=lambda c: norm(c, ints))
+    best: tuple[float, np.ndarray] | None = None
+    closest: tuple[float, np.ndarray] | None = None
+    budget = max_evaluations
+    for c in combos:
+        n_int = norm(c, ints)
+        if best is not None and n_int >= best[0]:
+            break
+        x0 = np.zeros(len(ev.free))
+        x0[ints] = c
+        n_before = ev.n
+        x, ok = _solve_continuous(ev, x0, cont, bounds, s, scales, max(20, budget), xtol)
+        budget -= ev.n - n_before
+        total = n_int + norm(x[cont], cont)
+        if ok and (best is None or total < best[0]):
+            best = (total, x)
+        viol = float(np.sum(np.minimum(ev.margins(x) / scales, 0.0) ** 2))
+        if closest is None or viol < closest[0]:
+            closest = (viol, x)
+        if budget <= 0:
+            break
+    method = "cobyqa" + (" + whole-count enumeration" if ints else "")
+    if best is not None:
+        return best[1], True, method
+    assert closest is not None
+    return closest[1], False, method
+
+
 def _integer_round(ev: _Evaluator, x: np.ndarray, bounds: list[tuple[float, float]]) -> np.ndarray:
     """Move integer parameters to whole counts, away from zero first, keeping the targets if possible."""
     x = x.copy()
@@ -298,33 +380,15 @@ def solve(vehicle: Vehicle | str, targets: Sequence[str | Target], free: Sequenc
             x = _integer_round(ev, x, [bnd[names[0]]])
         method = "brentq"
     else:
-        from scipy.optimize import minimize
-
         s = np.array([max(abs(lo), abs(hi)) for lo, hi in bnd.values()])
         m0 = ev.margins(np.zeros(len(names)))
         if (m0 >= 0).all():
             x, ok, msg, method = np.zeros(len(names)), True, "the baseline already meets every target", "none"
         else:
-            scales = np.array([t.scale() for t in tlist])
-
-            def cons(u: np.ndarray) -> np.ndarray:
-                mm = ev.margins(u * s)
-                return np.where(np.isfinite(mm), mm, -1e3) / scales
-
-            lb = np.array([lo for lo, _ in bnd.values()]) / s
-            ub = np.array([hi for _, hi in bnd.values()]) / s
-            from scipy.optimize import Bounds, NonlinearConstraint
-
-            res = minimize(lambda u: float(np.dot(u, u)), np.zeros(len(names)), method="COBYQA",
-                           bounds=Bounds(lb, ub), constraints=[NonlinearConstraint(cons, 0.0, np.inf)],
-                           options={"maxfev": max_evaluations, "initial_tr_radius": 0.3,
-                                    "final_tr_radius": max(xtol / s.max(), 1e-6)})
-            x = np.clip(res.x, lb, ub) * s
-            x = _integer_round(ev, x, list(bnd.values()))
-            ok = bool((ev.margins(x) >= -1e-9 * scales).all())
-            msg = ("minimum normalised change that meets every target (COBYQA)" if ok else
+            x, ok, method = _solve_nd(ev, list(bnd.values()), s, np.array([t.scale() for t in tlist]),
+                                      max_evaluations, xtol)
+            msg = ("smallest normalised change that meets every target" if ok else
                    "the targets cannot all be met within the bounds; the closest point found is shown")
-            method = "cobyqa"
     vals, applied = ev(x)
     base_vals, _ = ev(np.zeros(len(names)))
     trows = []

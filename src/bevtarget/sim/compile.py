@@ -23,7 +23,7 @@ from bevtarget.components.maps import (
 )
 from bevtarget.components.tire import force_ratio_at, rolling_radius_m, slip_table
 from bevtarget.sim import layout as L
-from bevtarget.vehicle.schema import Axle, Motor, Vehicle
+from bevtarget.vehicle.schema import Axle, Battery, Motor, Vehicle
 
 G = 9.80665  # standard gravity [m/s²]
 MOTOR_ACTIVE_HEAT_J_PER_KG_K = 180.0  # 40 % of the mass (windings, stator) at 450 J/(kg K): estimate
@@ -98,13 +98,18 @@ def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], tuple]:
     return [vals[n] for n in L._AXLE], maps
 
 
-def usable_energy_wh(v: Vehicle) -> float:
+def battery_usable_energy_wh(battery: Battery) -> float:
     """UBE = N_cells C ∫_{soc_min}^{soc_max} OCV(s) ds (chemical energy of the usable window)."""
-    ocv = cell_ocv_map(v.battery.cell)
-    s = np.linspace(v.battery.pack.soc_min, v.battery.pack.soc_max, 401)
+    ocv = cell_ocv_map(battery.cell)
+    s = np.linspace(battery.pack.soc_min, battery.pack.soc_max, 401)
     u = np.interp(s, ocv.x, ocv.y)
-    n = v.battery.pack.cells_series * v.battery.pack.cells_parallel
-    return float(n * v.battery.cell.capacity_ah * np.trapezoid(u, s))
+    n = battery.pack.cells_series * battery.pack.cells_parallel
+    return float(n * battery.cell.capacity_ah * np.trapezoid(u, s))
+
+
+def usable_energy_wh(v: Vehicle) -> float:
+    """Usable battery energy of a vehicle [Wh]."""
+    return battery_usable_energy_wh(v.battery)
 
 
 def compile_vehicle(v: Vehicle) -> CompiledVehicle:

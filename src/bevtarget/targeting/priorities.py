@@ -278,6 +278,6 @@ def apply_priorities(df: pd.DataFrame, priorities: Priorities, method: Method = 
     table["kept"] = kept
     k = table[kept].sort_values(["score", "code"], ascending=[False, True], kind="mergesort").reset_index(drop=True)
     k.insert(0, "rank", np.arange(1, len(k) + 1))
-    shown = [c for s in sections_of(k.columns).values() for c in s] + ["score"]
+    shown = list(dict.fromkeys([c for s in sections_of(k.columns).values() for c in s] + ["score"]))
     flags = top3_flags(k, [c for c in shown if c in k.columns])
     return PriorityResult(priorities, method, table, k, flags, edges, len(ref))

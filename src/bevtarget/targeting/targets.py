@@ -72,12 +72,20 @@ RESULT_COLUMNS: tuple[str, ...] = (
 )
 
 #: Database bookkeeping columns that are never shown as results.
-INTERNAL_COLUMNS: frozenset[str] = frozenset({"reasons", "status", "error", "elapsed_ms"})
+INTERNAL_COLUMNS: frozenset[str] = frozenset({"reasons", "info", "status", "error", "elapsed_ms", "ordinal", "computed_at"})
 
 
 def label(key: str) -> str:
-    """Display label "Name [unit]" of a figure, parameter or code field (the key itself if unknown)."""
-    return FIGURE_LABELS.get(key) or PARAMETER_LABELS.get(key) or CODE_LABELS.get(key) or key
+    """Display label "Name [unit]" of a figure, parameter or code field (database labels otherwise)."""
+    got = FIGURE_LABELS.get(key) or PARAMETER_LABELS.get(key) or CODE_LABELS.get(key)
+    if got:
+        return got
+    try:
+        from bevtarget.database import label_for
+
+        return label_for(key)
+    except ImportError:  # pragma: no cover - the database package is part of bevtarget
+        return key
 
 
 def unit(key: str) -> str:

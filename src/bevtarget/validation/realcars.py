@@ -52,8 +52,8 @@ from bevtarget.errors import InputError
 from bevtarget.vehicle.load import parse_vehicle, with_overrides
 from bevtarget.vehicle.schema import Vehicle
 
-DATA_PACKAGE = "bevtarget.validation.data"
-CSV_NAME = "real_cars.csv"
+DATA_PACKAGE = "bevtarget.validation"
+CSV_NAME = "data/real_cars.csv"
 DRIVER_MASS_KG = 75.0
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
@@ -89,12 +89,11 @@ DEFAULTS: dict[str, Default] = {
     "inverter_peak_efficiency": Default(0.98, "schema default (IGBT/SiC traction inverter at its rated point, 97-99 %)"),
     "transmission_efficiency": Default(0.975, "schema default (single-speed two-stage helical reduction)"),
     "motor_max_speed_rpm": Default(
-        16000.0, "when neither the gear ratio nor the motor speed is published: 16 000 rpm, typical of current PMSM "
-        "traction motors (VW APP310 16 000 rpm, Porsche Taycan 16 000 rpm, press kits); it reaches 1.1 x the published "
-        "top speed, which sets the default gear ratio"),
+        16000.0, "motor speed limit when not published: 16 000 rpm, typical of current PMSM traction motors "
+        "(VW APP310 16 000 rpm, Porsche Taycan 16 000 rpm, press kits)"),
     "top_speed_margin": Default(
-        1.10, "when the gear ratio is published but the motor speed is not: the motor's speed limit sits at 1.1 x the "
-        "published top speed (the top speed is then set by power or the governor, never by an assumed motor speed)"),
+        1.10, "when the gear ratio is not published: the ratio puts the motor's speed limit at 1.1 x the published "
+        "top speed (governors sit 5-15 % below the motor's limit, e.g. ID.3: 16 000 rpm / 11.5 -> 181 km/h vs 160)"),
     "cell_voltage_window_v": Default(
         {"NMC": (3.0, 3.65, 4.2), "LFP": (2.5, 3.2, 3.65)},
         "(min, nominal, max) cell voltage: NMC/NCA and LFP/graphite datasheet values (e.g. LG E63, CATL LFP)"),
@@ -325,18 +324,33 @@ def _mean_ocv(chemistry: str, soc_min: float, soc_max: float) -> tuple[float, fl
 
 
 def drivetrain_speeds(spec: CarSpec, radius_m: float) -> tuple[float, float, str]:
-    """(gear ratio, motor max speed [rpm], how they were set) by the documented rules."""
-    v_top = spec.top_speed_kmh / 3.6
-    margin = default("top_speed_margin")
-    if spec.gear_ratio is not None and spec.motor_max_speed_rpm is not None:
-        return spec.gear_ratio, spec.motor_max_speed_rpm, "gear ratio and motor speed published"
+    """(gear ratio, motor max speed [rpm], how they were set) by the documented rules.
+
+    Motor speed limit: published, else ``DEFAULTS['motor_max_speed_rpm']``. Gear ratio:
+    published, else the ratio that puts the motor's speed limit at
+    ``DEFAULTS['top_speed_margin']`` x the published top speed (then the top speed is
+    not a prediction of the model: see ``top_speed_basis``).
+    """
+    w_rpm = spec.motor_max_speed_rpm or default("motor_max_speed_rpm")
+    how = "motor speed published" if spec.motor_max_speed_rpm else "motor speed: default 16 000 rpm"
     if spec.gear_ratio is not None:
-        w = margin * v_top / radius_m * spec.gear_ratio
-        return spec.gear_ratio, w / RPM_TO_RAD_S, "gear ratio published; motor speed limit = 1.1 x top speed"
-    w_max = (spec.motor_max_speed_rpm or default("motor_max_speed_rpm")) * RPM_TO_RAD_S
-    g = w_max * radius_m / (margin * v_top)
-    how = "motor speed published" if spec.motor_max_speed_rpm else "motor speed default 16 000 rpm"
-    return g, w_max / RPM_TO_RAD_S, how + "; gear ratio puts it at 1.1 x top speed"
+        return spec.gear_ratio, w_rpm, how + "; gear ratio published"
+    g = w_rpm * RPM_TO_RAD_S * radius_m / (default("top_speed_margin") * spec.top_speed_kmh / 3.6)
+    return g, w_rpm, how + "; gear ratio puts it at 1.1 x the published top speed"
+
+
+def top_speed_basis(spec: CarSpec) -> str:
+    """How the simulated top speed relates to the published one.
+
+    ``governor``: documented as electronically limited, the published speed is the
+    governor (the comparison only shows that the car reaches it); ``predicted``: the
+    gear ratio is published, so the top speed follows from the motor's speed limit
+    (published or default), its power, the battery and the road load; ``derived``: the
+    gear ratio was derived from the published top speed, so the comparison is void.
+    """
+    if spec.top_speed_governed == "yes":
+        return "governor"
+    return "predicted" if spec.gear_ratio is not None else "derived"
 
 
 def _src(spec: CarSpec, group: str) -> str:
@@ -491,10 +505,12 @@ def simulate_car(spec: CarSpec) -> dict[str, Any]:
 class ValidationReport:
     """Per-car errors and the MAPE per figure.
 
-    ``table``: one row per car and figure (published, simulated, error_pct, governed).
-    ``mape_pct``: figure -> mean absolute percentage error over the cars that publish
-    it; ``top_speed_kmh`` over the cars whose top speed is NOT documented as governed
-    (None when there are none), ``top_speed_governed_kmh`` over the governed ones.
+    ``table``: one row per car and figure (published, simulated, error_pct, and for the
+    top speed its ``basis``, see ``top_speed_basis``). ``mape_pct``: figure -> mean
+    absolute percentage error over the cars that publish it; ``top_speed_kmh`` over
+    the cars whose top speed is a prediction (basis ``predicted``; None when there are
+    none), ``top_speed_governed_kmh`` over the governed ones; ``derived`` cars are left
+    out (``counts['top_speed_derived_excluded']``).
     """
 
     table: pd.DataFrame
@@ -531,19 +547,20 @@ def run_validation(cars: list[CarSpec] | None = None, *, workers: int | None = 1
             err = None if sim is None else 100.0 * (sim - pub) / pub
             rows.append({"car": c.key, "name": c.name, "figure": pub_field, "label": label, "published": pub,
                          "simulated": sim, "error_pct": err,
-                         "governed": c.top_speed_governed == "yes" if pub_field == "top_speed_kmh" else None})
+                         "basis": top_speed_basis(c) if pub_field == "top_speed_kmh" else ""})
     table = pd.DataFrame(rows)
     mape: dict[str, float | None] = {}
     counts: dict[str, int] = {}
     for f in FIGURES:
         sub = table[table["figure"] == f]
         if f == "top_speed_kmh":
-            free = sub[~sub["governed"].astype(bool)]
-            gov = sub[sub["governed"].astype(bool)]
-            mape[f] = _mape(free["error_pct"].dropna().tolist())
-            counts[f] = len(free)
+            pred = sub[sub["basis"] == "predicted"]
+            gov = sub[sub["basis"] == "governor"]
+            mape[f] = _mape(pred["error_pct"].dropna().tolist())
+            counts[f] = len(pred)
             mape["top_speed_governed_kmh"] = _mape(gov["error_pct"].dropna().tolist())
             counts["top_speed_governed_kmh"] = len(gov)
+            counts["top_speed_derived_excluded"] = int((sub["basis"] == "derived").sum())
         else:
             errs = sub["error_pct"].tolist()
             if any(e is None or (isinstance(e, float) and math.isnan(e)) for e in errs):
@@ -560,7 +577,7 @@ def format_report(rep: ValidationReport) -> str:
     for _, r in rep.table.iterrows():
         sim = "not reached" if r["simulated"] is None else f"{r['simulated']:.1f}"
         err = "" if r["error_pct"] is None else f"{r['error_pct']:+.1f}"
-        tag = " (governed)" if r["governed"] is True else ""
+        tag = f" ({r['basis']})" if r["basis"] else ""
         lines.append(f"| {r['name']} | {r['label']}{tag} | {r['published']:.1f} | {sim} | {err} |")
     lines += ["", "| Figure | MAPE [%] | Cars |", "|---|---:|---:|"]
     for k, v in rep.mape_pct.items():

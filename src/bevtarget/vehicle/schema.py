@@ -193,6 +193,17 @@ class Cell(Strict):
             raise ValueError("max_pulse_charge_a must be >= max_continuous_charge_a")
         if self.temp_max_c <= self.temp_derate_c:
             raise ValueError("temp_max_c must be above temp_derate_c")
+        if self.ocv is None:
+            from bevtarget.components.maps import OCV_SHAPE, OCV_SOC
+
+            mean_u = sum((OCV_SHAPE[i] + OCV_SHAPE[i + 1]) / 2 * (OCV_SOC[i + 1] - OCV_SOC[i])
+                         for i in range(len(OCV_SOC) - 1))
+            mean_v = self.min_voltage_v + mean_u * (self.max_voltage_v - self.min_voltage_v)
+            if abs(mean_v - self.nominal_voltage_v) > 0.06 * self.nominal_voltage_v:
+                raise ValueError(
+                    f"no ocv map given, and the generic NMC curve stretched to {self.min_voltage_v}-{self.max_voltage_v} V "
+                    f"averages {mean_v:.2f} V against the nominal {self.nominal_voltage_v} V: give the cell's ocv map "
+                    "(another chemistry, e.g. LFP, needs its own curve)")
         return self
 
 

@@ -1,0 +1,182 @@
+"""Interactive plotly figures of the app (display only: every number comes from the library).
+
+Axis titles carry units (``"Speed [km/h]"``); SI values are converted for display here, at
+the edge, as the design guide asks (m/s -> km/h, W -> kW, SoC fraction -> %).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+#: points kept per trace line (the browser stays quick; the CSV download has every sample)
+MAX_POINTS = 4000
+
+KEPT_COLOR = "#d62728"
+OTHER_COLOR = "#9ecae1"
+
+
+def _label(key: str) -> str:
+    from bevtarget.targeting.targets import label
+
+    return label(key)
+
+
+def architectures_3d(table: pd.DataFrame, kept_codes: Iterable[str], dims: Sequence[str]) -> go.Figure:
+    """The research matches on the three priority dimensions; the kept ones highlighted.
+
+    ``dims`` are the three database columns (performance, range, price) in that order.
+    """
+    kept = set(str(c) for c in kept_codes)
+    df = table.copy()
+    df["code"] = df["code"].astype(str)
+    is_kept = df["code"].isin(kept)
+    fig = go.Figure()
+    for mask, name, color, size in ((~is_kept, "not kept", OTHER_COLOR, 4), (is_kept, "kept (shortlist)",
+                                                                                 KEPT_COLOR, 6)):
+        d = df[mask]
+        if d.empty:
+            continue
+        fig.add_trace(go.Scatter3d(
+            x=d[dims[0]], y=d[dims[1]], z=d[dims[2]], mode="markers", name=name,
+            marker={"size": size, "color": color, "opacity": 0.85},
+            text=d["code"], hovertemplate="%{text}<br>x %{x:.3g}<br>y %{y:.4g}<br>z %{z:.4g}<extra></extra>",
+        ))
+    fig.update_layout(
+        scene={"xaxis_title": _label(dims[0]), "yaxis_title": _label(dims[1]), "zaxis_title": _label(dims[2])},
+        height=520, margin={"l": 0, "r": 0, "t": 30, "b": 0}, legend={"orientation": "h"},
+        title="Architectures on performance, range and price",
+    )
+    return fig
+
+
+def sensitivity_heatmap(matrix: pd.DataFrame, title: str) -> go.Figure:
+    """Heatmap of a labelled sensitivity matrix (figures as rows, parameters as columns) [% / %]."""
+    vals = matrix.to_numpy(float)
+    finite = vals[np.isfinite(vals)]
+    vmax = float(np.abs(finite).max()) if finite.size else 1.0
+    vmax = min(max(vmax, 1e-6), 2.0)
+    text = [["" if not np.isfinite(v) else f"{v:.2f}" for v in row] for row in vals]
+    fig = go.Figure(go.Heatmap(
+        z=vals, x=list(matrix.columns), y=list(matrix.index), colorscale="RdBu_r", zmin=-vmax, zmax=vmax,
+        text=text, texttemplate="%{text}", textfont={"size": 9},
+        colorbar={"title": "figure % /<br>parameter %"},
+        hovertemplate="%{y}<br>%{x}<br>sensitivity %{z:.3f}<extra></extra>",
+    ))
+    fig.update_layout(title=title, height=max(320, 26 * len(matrix.index) + 160),
+                      margin={"l": 10, "r": 10, "t": 50, "b": 10}, yaxis={"autorange": "reversed"})
+    fig.update_xaxes(tickangle=-35)
+    return fig
+
+
+def sobol_bars(indices: pd.DataFrame, output: str, labels: dict[str, str]) -> go.Figure:
+    """First- and total-order Sobol indices of one output, with confidence intervals."""
+    d = indices[indices["output"] == output]
+    x = [labels.get(p, p) for p in d["parameter"]]
+    fig = go.Figure()
+    fig.add_bar(x=x, y=d["S1"], name="first order S1", error_y={"type": "data", "array": d["S1_conf"]})
+    fig.add_bar(x=x, y=d["ST"], name="total order ST", error_y={"type": "data", "array": d["ST_conf"]})
+    fig.update_layout(barmode="group", title=f"Sobol indices: {_label(output)}", yaxis_title="Index [-]",
+                      height=380, margin={"t": 50, "b": 10})
+    return fig
+
+
+def morris_bars(indices: pd.DataFrame, output: str, labels: dict[str, str]) -> go.Figure:
+    """Morris μ* (with its confidence interval) and σ of one output, in the output's unit."""
+    d = indices[indices["output"] == output]
+    x = [labels.get(p, p) for p in d["parameter"]]
+    fig = go.Figure()
+    fig.add_bar(x=x, y=d["mu_star"], name="μ* (mean |effect|)", error_y={"type": "data", "array": d["mu_star_conf"]})
+    fig.add_bar(x=x, y=d["sigma"], name="σ (non-linearity / interaction)")
+    fig.update_layout(barmode="group", title=f"Morris screening: {_label(output)}",
+                      yaxis_title=f"Effect [{_unit(output) or '-'}]", height=380, margin={"t": 50, "b": 10})
+    return fig
+
+
+def _unit(key: str) -> str:
+    from bevtarget.targeting.targets import unit
+
+    return unit(key)
+
+
+def pareto_scatter(front: pd.DataFrame, x: str, y: str, color: str | None = None,
+                   highlight: int | None = None) -> go.Figure:
+    """A 2-D view of a Pareto front (every point a non-dominated design)."""
+    fig = go.Figure(go.Scatter(
+        x=front[x], y=front[y], mode="markers",
+        marker={"size": 9, "color": front[color] if color else "#1f77b4", "colorscale": "Viridis",
+                "showscale": bool(color), "colorbar": {"title": _label(color)} if color else None},
+        text=[f"design {i}" for i in range(len(front))],
+        hovertemplate="%{text}<br>x %{x:.4g}<br>y %{y:.4g}<extra></extra>", name="Pareto front",
+    ))
+    if highlight is not None and 0 <= highlight < len(front):
+        r = front.iloc[highlight]
+        fig.add_trace(go.Scatter(x=[r[x]], y=[r[y]], mode="markers", name="selected",
+                                 marker={"size": 16, "symbol": "circle-open", "color": KEPT_COLOR,
+                                         "line": {"width": 3}}))
+    fig.update_layout(xaxis_title=_label(x), yaxis_title=_label(y), height=420, title="Pareto front",
+                      margin={"t": 50, "b": 10})
+    return fig
+
+
+def reliability_bars(table: pd.DataFrame) -> go.Figure:
+    """Reliability of the rule-based prediction per figure [%] (spec 3.5.1)."""
+    t = table.dropna(subset=["reliability"])
+    fig = go.Figure(go.Bar(x=100 * t["reliability"], y=t["label"], orientation="h",
+                           hovertemplate="%{y}: %{x:.2f} %<extra></extra>"))
+    lo = max(0.0, float(100 * t["reliability"].min()) - 1.0) if len(t) else 0.0
+    fig.update_layout(xaxis={"range": [lo, 100.2], "title": "Reliability [%]"}, yaxis={"autorange": "reversed"},
+                      height=max(300, 22 * len(t) + 120), title="Rule based vs simulated",
+                      margin={"t": 50, "b": 10, "l": 10})
+    return fig
+
+
+def _thin(n: int) -> slice:
+    step = max(1, int(np.ceil(n / MAX_POINTS)))
+    return slice(None, None, step)
+
+
+def trace_figure(trace: Any, title: str) -> go.Figure:
+    """Speed, motor torque, pack current/voltage, SoC/temperatures, losses and power of one run."""
+    t = trace["time_s"]
+    sl = _thin(len(t))
+    t = t[sl]
+
+    def ch(name: str) -> np.ndarray:
+        return trace[name][sl]
+
+    fig = make_subplots(rows=3, cols=2, shared_xaxes=True, vertical_spacing=0.07, horizontal_spacing=0.08,
+                        subplot_titles=("Speed [km/h]", "Motor torque, each motor [N·m]", "Pack current [A] and voltage [V]",
+                                        "SoC [%] and temperatures [°C]", "Losses [kW]", "Power [kW]"),
+                        specs=[[{}, {}], [{"secondary_y": True}, {"secondary_y": True}], [{}, {}]])
+    fig.add_scatter(x=t, y=ch("speed_mps") * 3.6, name="speed", row=1, col=1)
+    if np.any(ch("speed_ref_mps")):
+        fig.add_scatter(x=t, y=ch("speed_ref_mps") * 3.6, name="reference speed", line={"dash": "dash", "width": 1},
+                        row=1, col=1)
+    fig.add_scatter(x=t, y=ch("motor_torque_front_nm"), name="front motor torque", row=1, col=2)
+    fig.add_scatter(x=t, y=ch("motor_torque_rear_nm"), name="rear motor torque", row=1, col=2)
+    fig.add_scatter(x=t, y=ch("battery_current_a"), name="pack current [A]", row=2, col=1)
+    fig.add_scatter(x=t, y=ch("battery_voltage_v"), name="pack voltage [V]", line={"width": 1}, row=2, col=1,
+                    secondary_y=True)
+    fig.add_scatter(x=t, y=ch("soc") * 100, name="SoC [%]", row=2, col=2)
+    for name, lab in (("cell_temp_c", "cell temperature"), ("motor_temp_front_c", "front motor temperature"),
+                      ("motor_temp_rear_c", "rear motor temperature")):
+        fig.add_scatter(x=t, y=ch(name), name=lab, line={"width": 1}, row=2, col=2, secondary_y=True)
+    for name, lab in (("motor_loss_front_w", "motor loss F"), ("motor_loss_rear_w", "motor loss R"),
+                      ("inverter_loss_front_w", "inverter loss F"), ("inverter_loss_rear_w", "inverter loss R"),
+                      ("transmission_loss_front_w", "gear loss F"), ("transmission_loss_rear_w", "gear loss R"),
+                      ("battery_loss_w", "battery loss")):
+        fig.add_scatter(x=t, y=ch(name) / 1000, name=lab, line={"width": 1}, row=3, col=1)
+    fig.add_scatter(x=t, y=ch("battery_power_w") / 1000, name="pack terminal power", row=3, col=2)
+    fig.add_scatter(x=t, y=ch("discharge_limit_w") / 1000, name="BMS discharge limit", line={"dash": "dot"},
+                    row=3, col=2)
+    fig.add_scatter(x=t, y=-ch("charge_limit_w") / 1000, name="BMS charge limit", line={"dash": "dot"}, row=3, col=2)
+    fig.update_xaxes(title_text="Time [s]", row=3, col=1)
+    fig.update_xaxes(title_text="Time [s]", row=3, col=2)
+    fig.update_layout(title=title, height=860, margin={"t": 70, "b": 10}, legend={"font": {"size": 10}})
+    return fig
