@@ -263,6 +263,21 @@ def test_unreachable_figure_is_null_with_reason(small_db: Path) -> None:
     assert pd.isna(row["t_0_300kmh_s"]) and "t_0_300kmh_s" in why and why["t_0_300kmh_s"]
 
 
+def test_settings_are_used_and_recorded(tmp_path: Path) -> None:
+    path = tmp_path / "cs120.duckdb"
+    build_database(path, workers=1, progress=False, codes=[SPACE[0]], settings={"cs150": {"speed_kmh": 120.0}})
+    df = _rows(path)
+    assert "cs120_range_km" in df.columns  # a figure key seen for the first time becomes a column
+    direct = run_status(compose_vehicle(SPACE[0]), ["cs150"], {"cs150": __import__(
+        "bevtarget.procedures.constant_speed", fromlist=["Settings"]).Settings(speed_kmh=120.0)})
+    assert df.loc[0, "cs120_range_km"] == direct.figures["cs120_range_km"]
+    meta = database_info(path)["metadata"]
+    assert meta["settings"]["procedures"]["cs150"]["speed_kmh"] == 120.0
+    assert "cs120_range_km" in meta["columns"]["figures"]
+    with pytest.raises(InputError, match="did you mean 'cs150'"):
+        build_database(path, workers=1, progress=False, codes=[SPACE[0]], settings={"cs15": {}})
+
+
 def test_single_axle_space(tmp_path: Path) -> None:
     from bevtarget.architecture import SpaceRules
 

@@ -45,7 +45,7 @@ def go_to(stage: str) -> None:
     st.session_state["nav"] = stage
 
 
-_MD_SPECIAL = re.compile(r"([\\`*_{}\[\]()#+\-.!|<>~$])")
+_MD_SPECIAL = re.compile(r"([\\`*_\[\]#|<>~$:])")
 
 
 def md(text: Any) -> str:

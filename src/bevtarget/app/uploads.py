@@ -182,7 +182,9 @@ def load_uploads(uploads: Sequence[Upload], current_folder: Path | None = None) 
     if any(e in ("yaml", "yml") for e in exts):
         if len(ups) != 1:
             raise InputError(["upload one vehicle .yaml file on its own (not together with workbooks)"])
-        return LoadedUpload(_load_yaml(ups[0]), (_base_name(ups[0].name),), "yaml")
+        v = _load_yaml(ups[0])
+        _check_compiles(v)
+        return LoadedUpload(v, (_base_name(ups[0].name),), "yaml")
     books: dict[str, bytes] = {}
     kind = "workbooks"
     for up, e in zip(ups, exts, strict=True):
@@ -213,7 +215,18 @@ def load_uploads(uploads: Sequence[Upload], current_folder: Path | None = None) 
             v = load_vehicle_folder(tmp)
         except InputError as exc:
             raise InputError(_plain(exc.problems, tmp)) from None
+    _check_compiles(v)
     return LoadedUpload(v, tuple(sorted(books)), kind)
+
+
+def _check_compiles(v: Vehicle) -> None:
+    """What the schema cannot see (a tire size, a motor's base speed) is found by compiling."""
+    from bevtarget.sim.compile import compile_vehicle
+
+    try:
+        compile_vehicle(v)
+    except InputError as exc:
+        raise InputError([f"the uploaded vehicle cannot be simulated: {p}" for p in exc.problems]) from None
 
 
 def _load_yaml(up: Upload) -> Vehicle:

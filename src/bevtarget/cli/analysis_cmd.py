@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from bevtarget.cli.common import console, err_console, print_json, user_errors
@@ -47,6 +48,11 @@ def _fmt(v: Any, digits: int = 3) -> str:
     if a >= 1:
         return f"{x:.{max(digits - 1, 0)}f}"
     return f"{x:.{digits}f}" if a >= 1e-3 or a == 0 else f"{x:.2e}"
+
+
+def _row(table: Table, *cells: Any) -> None:
+    """Add a row with every cell escaped (labels hold units in brackets, e.g. [km], which rich reads as markup)."""
+    table.add_row(*[escape(str(c)) for c in cells])
 
 
 def _split(text: str) -> list[str]:
@@ -146,7 +152,7 @@ def register(app: typer.Typer) -> None:
                      "pack mass -> curb mass" if r["couples_mass"] else "", ", ".join(r["aliases"])]
             if v is not None:
                 cells.append(r["not_applicable"] or _fmt(r["value"], 4))
-            t.add_row(*cells)
+            _row(t, *cells)
         console.print(t)
 
     @sensitivity_app.command("matrix")
@@ -192,14 +198,14 @@ def register(app: typer.Typer) -> None:
 
         title = (f"Sensitivity [% / %] of {who or ('mean of ' + ', '.join(res.vehicles) if len(res.vehicles) > 1 else res.vehicles[0])}"
                  f" ({'coupled' if res.coupled else 'decoupled'}; ↑↓ trend, = flat, ~ non-monotonic)")
-        t = Table(title=title, show_lines=False)
+        t = Table(title=escape(title), show_lines=False)
         t.add_column("Figure", overflow="fold")
         for p in m.columns:
             t.add_column(_short(p), justify="right")
         from bevtarget.sensitivity.evaluate import figure_label
 
         for f in m.index:
-            t.add_row(figure_label(f), *[f"{_fmt(m.loc[f, p], 2)}{TREND_SYMBOLS.get(tr.loc[f, p], '')}"
+            _row(t, figure_label(f), *[f"{_fmt(m.loc[f, p], 2)}{TREND_SYMBOLS.get(tr.loc[f, p], '')}"
                                          for p in m.columns])
         console.print(t)
         if changes:
@@ -210,10 +216,10 @@ def register(app: typer.Typer) -> None:
             for f in c.columns[1:]:
                 t2.add_column(f, justify="right", overflow="fold")
             for (p, _), row in c.iterrows():
-                t2.add_row(_short(p), _fmt(row["applied_pct"], 2), *[_fmt(row[f], 2) for f in c.columns[1:]])
+                _row(t2, _short(p), _fmt(row["applied_pct"], 2), *[_fmt(row[f], 2) for f in c.columns[1:]])
             console.print(t2)
         for n in res.notes:
-            console.print(f"[dim]note: {n}[/]", highlight=False)
+            console.print(f"[dim]note: {escape(n)}[/]", highlight=False)
         console.print(f"[dim]{res.n_statuses} statuses in {res.elapsed_s:.1f} s[/]")
 
     def _global_common(kind: str, vehicle: str, outputs: str, params: str, ranges: list[str]) -> tuple[
@@ -231,12 +237,12 @@ def register(app: typer.Typer) -> None:
         from bevtarget.sensitivity.evaluate import figure_label
 
         for out_key, g in df.groupby("output", sort=False):
-            t = Table(title=f"{title}: {figure_label(out_key)}")
+            t = Table(title=escape(f"{title}: {figure_label(out_key)}"))
             t.add_column("Parameter")
             for _, lab in cols:
                 t.add_column(lab, justify="right")
             for _, r in g.iterrows():
-                t.add_row(r["parameter"], *[_fmt(r[c], 3) for c, _ in cols])
+                _row(t, r["parameter"], *[_fmt(r[c], 3) for c, _ in cols])
             console.print(t)
 
     @sensitivity_app.command("sobol")
@@ -271,7 +277,7 @@ def register(app: typer.Typer) -> None:
         _print_indices(res.indices, [("S1", "S1"), ("S1_conf", "± S1"), ("ST", "ST"), ("ST_conf", "± ST"),
                                      ("interaction", "ST − S1")], "Sobol indices")
         for nt in res.notes:
-            console.print(f"[dim]note: {nt}[/]", highlight=False)
+            console.print(f"[dim]note: {escape(nt)}[/]", highlight=False)
         console.print(f"[dim]{res.n_evaluations} statuses in {res.elapsed_s:.1f} s[/]")
 
     @sensitivity_app.command("morris")
@@ -305,7 +311,7 @@ def register(app: typer.Typer) -> None:
         _print_indices(res.indices, [("mu_star", "μ*"), ("mu_star_conf", "± μ*"), ("sigma", "σ"),
                                      ("mu_star_rel", "μ* / mean")], "Morris")
         for nt in res.notes:
-            console.print(f"[dim]note: {nt}[/]", highlight=False)
+            console.print(f"[dim]note: {escape(nt)}[/]", highlight=False)
 
     # ================================================================= optimize
     @optimize_app.command("rule")
@@ -347,22 +353,22 @@ def register(app: typer.Typer) -> None:
         if as_json:
             print_json(rep.to_json_dict())
             return
-        t = Table(title=f"Rule based vs simulated, {rep.vehicle} ({rep.mode})")
+        t = Table(title=escape(f"Rule based vs simulated, {rep.vehicle} ({rep.mode})"))
         for c in ("Figure", "Baseline", "Rule based", "Simulated", "Reliability [%]"):
             t.add_column(c, justify="left" if c == "Figure" else "right", overflow="fold")
         for _, r in rep.table.iterrows():
-            t.add_row(r["label"], _fmt(r["baseline"]), _fmt(r["rule_based"]), _fmt(r["simulated"]),
+            _row(t, r["label"], _fmt(r["baseline"]), _fmt(r["rule_based"]), _fmt(r["simulated"]),
                       _fmt(100 * r["reliability"], 4) if r["reliability"] == r["reliability"] else "—")
         console.print(t)
         ch = ", ".join(f"{_short(p)} {c:+.2f} %" for p, c in rep.applied_pct.items() if c)
-        console.print(f"changes applied: {ch}", highlight=False)
+        console.print(escape(f"changes applied: {ch}"), highlight=False)
         if not no_simulate:
-            console.print(f"mean reliability {100 * rep.mean_reliability:.2f} % over every figure, "
-                          f"{100 * rep.mean_reliability_changed:.2f} % over the figures the change moves "
+            console.print(f"mean reliability {100 * rep.mean_reliability:.3f} % over every figure, "
+                          f"{100 * rep.mean_reliability_changed:.3f} % over the figures the change moves "
                           f"(thesis: 99.21 %); prediction {rep.predict_ms:.1f} ms, simulation "
                           f"{rep.simulate_s:.2f} s", highlight=False)
         for nt in rep.notes:
-            console.print(f"[dim]note: {nt}[/]", highlight=False)
+            console.print(f"[dim]note: {escape(nt)}[/]", highlight=False)
 
     @optimize_app.command("solve")
     @user_errors
@@ -404,18 +410,18 @@ def register(app: typer.Typer) -> None:
             print_json(res.to_json_dict())
             return
         console.print(("[bold green]feasible[/]" if res.feasible else "[bold red]not feasible[/]")
-                      + f": {res.message}", highlight=False)
+                      + f": {escape(res.message)}", highlight=False)
         t = Table(title="Needed change")
         for c in ("Parameter", "Change [%]", "New value"):
             t.add_column(c, justify="left" if c == "Parameter" else "right")
         for k, v in res.changes_pct.items():
-            t.add_row(get_parameter(k).label, f"{v:+.3f}", _fmt(res.new_values[k], 4))
+            _row(t, get_parameter(k).label, f"{v:+.3f}", _fmt(res.new_values[k], 4))
         console.print(t)
         t = Table(title="Targets")
         for c in ("Target", "Baseline", "Achieved", "Met"):
             t.add_column(c, justify="left" if c == "Target" else "right")
         for _, r in res.targets.iterrows():
-            t.add_row(r["target"], _fmt(r["baseline"], 4), _fmt(r["achieved"], 4), "yes" if r["met"] else "no")
+            _row(t, r["target"], _fmt(r["baseline"], 4), _fmt(r["achieved"], 4), "yes" if r["met"] else "no")
         console.print(t)
         if len(res.side_effects):
             se = res.side_effects[res.side_effects["change_pct"].abs() > 0.05]
@@ -423,10 +429,10 @@ def register(app: typer.Typer) -> None:
             for c in ("Figure", "Baseline", "After", "Change [%]"):
                 t.add_column(c, justify="left" if c == "Figure" else "right", overflow="fold")
             for _, r in se.iterrows():
-                t.add_row(r["label"], _fmt(r["baseline"]), _fmt(r["solved"]), f"{r['change_pct']:+.2f}")
+                _row(t, r["label"], _fmt(r["baseline"]), _fmt(r["solved"]), f"{r['change_pct']:+.2f}")
             console.print(t)
         for nt in res.notes:
-            console.print(f"[dim]note: {nt}[/]", highlight=False)
+            console.print(f"[dim]note: {escape(nt)}[/]", highlight=False)
         console.print(f"[dim]{res.n_evaluations} simulations ({res.method}) in {res.elapsed_s:.1f} s[/]")
 
     @optimize_app.command("pareto")
@@ -491,12 +497,12 @@ def register(app: typer.Typer) -> None:
         for c in cols:
             t.add_column(c.replace("_pct", " [%]"), justify="right")
         for _, r in res.front.iterrows():
-            t.add_row(*[str(r[c]) if c in ("point", "code") else _fmt(r[c], 4) for c in cols])
+            _row(t, *[str(r[c]) if c in ("point", "code") else _fmt(r[c], 4) for c in cols])
         console.print(t)
         for w in written:
             console.print(f"[dim]vehicle folder: {w}[/]", highlight=False)
         for nt in res.notes:
-            console.print(f"[dim]note: {nt}[/]", highlight=False)
+            console.print(f"[dim]note: {escape(nt)}[/]", highlight=False)
         console.print(f"[dim]{res.elapsed_s:.1f} s[/]")
 
     # ================================================================= surrogate
@@ -531,7 +537,7 @@ def register(app: typer.Typer) -> None:
         for c in ("Figure", "R²", "MAPE [%]", "MAE", "90 % interval coverage"):
             t.add_column(c, justify="left" if c == "Figure" else "right")
         for _, r in s.accuracy.iterrows():
-            t.add_row(r["label"], _fmt(r["r2"], 4), _fmt(r["mape_pct"], 3), _fmt(r["mae"], 3),
+            _row(t, r["label"], _fmt(r["r2"], 4), _fmt(r["mape_pct"], 3), _fmt(r["mae"], 3),
                       _fmt(100 * r["coverage_90"], 3) + " %")
         console.print(t)
         console.print(f"saved to {path} ({s.meta['fit_s']:.1f} s)", highlight=False)
@@ -576,7 +582,7 @@ def register(app: typer.Typer) -> None:
             for c in ("Figure", "Predicted", "90 % interval", "Simulated", "Error [%]", "Inside"):
                 t.add_column(c, justify="left" if c == "Figure" else "right", overflow="fold")
             for _, r in df.iterrows():
-                t.add_row(r["label"], _fmt(r["predicted"]), f"{_fmt(r['low'])} … {_fmt(r['high'])}",
+                _row(t, r["label"], _fmt(r["predicted"]), f"{_fmt(r['low'])} … {_fmt(r['high'])}",
                           _fmt(r["simulated"]), _fmt(r["error_pct"], 3), "yes" if r["inside"] else "no")
             console.print(t)
             return
@@ -592,10 +598,10 @@ def register(app: typer.Typer) -> None:
         for c in ("Figure", "Predicted", "90 % interval"):
             t.add_column(c, justify="left" if c == "Figure" else "right", overflow="fold")
         for _, r in p.table.iterrows():
-            t.add_row(r["label"], _fmt(r["mean"]), f"{_fmt(r['low'])} … {_fmt(r['high'])}")
+            _row(t, r["label"], _fmt(r["mean"]), f"{_fmt(r['low'])} … {_fmt(r['high'])}")
         console.print(t)
         for w in p.warnings:
-            err_console.print(f"[yellow]note:[/] {w}", highlight=False)
+            err_console.print(f"[yellow]note:[/] {escape(w)}", highlight=False)
         console.print("[dim]check by simulation: add --validate[/]")
 
     app.add_typer(sensitivity_app, name="sensitivity")

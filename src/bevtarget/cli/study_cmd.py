@@ -93,7 +93,8 @@ SHORT = {
     "drag_coefficient": "Cx\n[-]", "cost_usd": "Cost\n[USD]", "t_0_100kmh_s": "0-100\n[s]",
     "t_0_100kmh_excl_rollout_s": "0-100 w/o\n1 ft [s]", "wltc_range_km": "WLTC\nrange [km]",
     "wltc_consumption_battery_wh_per_km": "WLTC cons.\n[Wh/km]", "top_speed_kmh": "Vmax\n[km/h]",
-    "cluster": "Cluster", "score": "Score",
+    "cluster": "Cluster", "score": "Score", "performance_level": "Perf.\nlevel", "range_level": "Range\nlevel",
+    "price_level": "Price\nlevel", "kept": "Kept",
 }
 
 
@@ -232,6 +233,8 @@ def register(app: typer.Typer) -> None:
         method: str = typer.Option("equal", "--method", help="Cut each dimension in three: 'equal' (equal width, "
                                    "the thesis) or 'tertile' (a third of the database each)"),
         rows: int = typer.Option(30, "--rows", min=1, help="Rows shown"),
+        show_all: bool = typer.Option(False, "--all", help="Also list the eliminated architectures with their "
+                                      "cluster and score"),
         db: Path | None = typer.Option(None, "--db", help=_DB_HELP),
         studies: Path | None = typer.Option(None, "--studies", help=_STUDIES_HELP),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of the tables"),
@@ -256,6 +259,12 @@ def register(app: typer.Typer) -> None:
             return
         for line in pr.summary():
             console.print(escape(line), highlight=False, soft_wrap=True)
+        if show_all:
+            allc = ["code", "performance_level", "range_level", "price_level", "cluster", "score", "kept"]
+            recs_all = pr.table.sort_values(["kept", "score"], ascending=False)[allc].to_dict(orient="records")
+            more = f", first {rows} shown" if len(recs_all) > rows else ""
+            console.print(_arch_table(f"Every research match ({len(pr.table)}{more}): level 3 = best third",
+                                      recs_all, allc, rows))
         if len(pr.kept) == 0:
             console.print("[yellow]No architecture is in the kept clusters.[/] Lower a priority (3 -> 2) or try "
                           "--method tertile.", highlight=False)

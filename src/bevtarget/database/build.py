@@ -437,18 +437,20 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
             meta["build"] = {"workers": nworkers, "scheduler": scheduler, "requested": len(targets),
                              "computed": computed, "skipped": skipped, "state": final_state,
                              "build_s": round(time.perf_counter() - t_start, 3)}
-            meta["columns"] = _column_groups(con, figure_keys, param_keys)
         if batch or final_state is not None:
             store.write_rows(con, batch, meta)
+        if final_state is not None:  # after the rows: they may have added columns
+            store.write_rows(con, [], {"columns": _column_groups(con, figure_keys, param_keys)})
         state["done"] = skipped + computed
         state["updated_at"] = meta["updated_at"]
         store.atomic_write_json(pfile, state)
         batch = []
         last_flush = time.monotonic()
 
+    results = map_unordered(job, pending, workers=nworkers, scheduler=scheduler, chunk_size=chunk_size)
     try:
         with _interruptible(local_pool=scheduler is None and (nworkers or 1) > 1):
-            for _, row in map_unordered(job, pending, workers=nworkers, scheduler=scheduler, chunk_size=chunk_size):
+            for _, row in results:
                 h = row.pop("_catalog_hash", None)
                 mv = row.pop("_model_version", None)
                 figure_keys.update(row.pop("_figure_keys", ()))
@@ -472,13 +474,16 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
                 if len(batch) >= batch_rows or time.monotonic() - last_flush >= batch_s:
                     flush()
     except KeyboardInterrupt:
-        flush("interrupted")
         bar.close()
+        flush("interrupted")  # what has arrived is saved; the next run resumes after it
         raise
     except BaseException:
-        flush("error")
         bar.close()
+        with suppress(Exception):  # keep the original error visible
+            flush("error")
         raise
+    finally:
+        results.close()
     flush("error" if bad_worker else "complete")
     bar.close()
     if bad_worker:

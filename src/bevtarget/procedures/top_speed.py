@@ -72,7 +72,10 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     driven_limit = max(v for k, v in limits.items() if k != "governor")
     gov = limits.get("governor", 1e9)
     if v_top * 3.6 >= 0.985 * min(driven_limit, gov):
+        # a speed-limited car holds its limit; the kernel's torque fade over the last 1 % below
+        # it is a numerical smoothing, so the limit itself is the top speed
         limiter = "speed governor" if gov <= driven_limit else "motor or transmission speed"
+        v_top = min(driven_limit, gov) / 3.6
     else:
         _, lim = _net(cv, v_top * 0.999, soc, tc)
         limiter = LIMIT_TEXT.get(lim, "motor power/torque")

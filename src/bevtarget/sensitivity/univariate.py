@@ -122,10 +122,11 @@ class UnivariateResult:
     def changes(self, vehicle: str | None = None) -> pd.DataFrame:
         """%-change of every figure (columns) per parameter and variation (rows); ``vehicle=None``: the mean."""
         r = self._rows(vehicle)
-        wide = r.pivot_table(index=["parameter", "requested_pct"], columns="figure", values="change_pct",
-                             sort=False, dropna=False)
+        keys = list(dict.fromkeys(zip(r["parameter"], r["requested_pct"], strict=True)))
+        wide = r.set_index(["parameter", "requested_pct", "figure"])["change_pct"].unstack("figure")
+        wide = wide.reindex(pd.MultiIndex.from_tuples(keys, names=["parameter", "requested_pct"]))
         ap = r.groupby(["parameter", "requested_pct"], sort=False)["applied_pct"].mean()
-        wide.insert(0, "applied_pct", ap)
+        wide.insert(0, "applied_pct", ap.reindex(wide.index))
         cols = ["applied_pct"] + [o for o in self.outputs if o in wide.columns]
         return wide[cols]
 

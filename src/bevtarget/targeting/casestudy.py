@@ -87,6 +87,6 @@ def run_case_study(name: str = CASE_STUDY_NAME, db: pd.DataFrame | str | Path | 
     pr = prioritize(study, frame, priorities, method=method, db_path=db_path)
     if res.count == 0 or len(pr.kept) == 0:
         return CaseStudyResult(study, res, pr, None, None)
-    vf = choose_architecture(study, rank=min(rank, len(pr.kept)))
+    vf = choose_architecture(study, rank=rank)
     val = validate_study(study)
     return CaseStudyResult(study, res, pr, vf, val)

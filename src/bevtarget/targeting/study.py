@@ -314,9 +314,9 @@ def research(study: Study, db: pd.DataFrame, targets: Targets | None = None,
     A new research replaces the previous research and shortlist (they followed other
     targets); the choice and the validations stay (they are the engineer's work).
     """
+    res = find_architectures(db, targets if targets is not None else study.targets, sort_by=sort_by)
     if targets is not None:
         study.targets = targets
-    res = find_architectures(db, study.targets, sort_by=sort_by)
     keep = compact_columns(res.table, study.targets.keys)
     rec = res.to_json_dict(rows=False)
     rec["architectures"] = _records(res.table[keep])

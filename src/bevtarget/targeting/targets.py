@@ -311,9 +311,9 @@ class Targets:
     def with_target(self, key: str, min_value: float | None = None, max_value: float | None = None,
                     stage: Stage = "research") -> Targets:
         """A copy with ``key`` added or replaced."""
-        known_keys_list = known_keys()
-        if key not in known_keys_list:
-            raise InputError([f"unknown figure or parameter '{key}'{_did_you_mean(key, known_keys_list)}"])
+        valid = known_keys()
+        if key not in valid:
+            raise InputError([f"unknown figure or parameter '{key}'{_did_you_mean(key, valid)}"])
         rest = [t for t in self.items if t.key != key]
         return Targets(tuple([*rest, Target(key, min_value, max_value, stage)]))
 

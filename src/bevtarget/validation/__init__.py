@@ -4,30 +4,27 @@
   every value), the shared converter from a few public specifications to a
   ``Vehicle`` (documented defaults, the same for every car) and the runner that
   reports the error per figure and the mean absolute percentage error (MAPE);
+  ``python -m bevtarget.validation.realcars`` prints the report;
 * ``fastsim_bridge``: FASTSim 3.1 vehicles and cycles mapped onto bevtarget ones
-  (optional dependency, ``pip install -e .[compare]``; imported lazily).
+  (optional dependency, ``pip install -e .[compare]``; imported lazily);
+  ``python bench/fastsim_compare.py`` runs both tools side by side.
 
 Results and the commands that produce them: ``docs/VALIDATION.md``.
 """
 
 from __future__ import annotations
 
-from bevtarget.validation.realcars import (
-    DEFAULTS,
-    CarSpec,
-    ValidationReport,
-    car_to_vehicle,
-    load_real_cars,
-    run_validation,
-    simulate_car,
-)
+from typing import Any
 
-__all__ = [
-    "DEFAULTS",
-    "CarSpec",
-    "ValidationReport",
-    "car_to_vehicle",
-    "load_real_cars",
-    "run_validation",
-    "simulate_car",
-]
+_REALCARS = ("DEFAULTS", "CarSpec", "ValidationReport", "car_to_vehicle", "load_real_cars", "run_validation",
+             "simulate_car")
+__all__ = list(_REALCARS)
+
+
+def __getattr__(name: str) -> Any:
+    # lazy, so that ``python -m bevtarget.validation.realcars`` does not import the module twice
+    if name in _REALCARS:
+        from bevtarget.validation import realcars
+
+        return getattr(realcars, name)
+    raise AttributeError(f"module 'bevtarget.validation' has no attribute '{name}'")

@@ -263,7 +263,7 @@ def cycle_from_fastsim(resource: str) -> Cycle:
 
 
 # ------------------------------------------------------------------------------- runs
-def run_fastsim(resource: str, fcyc) -> dict[str, float]:
+def run_fastsim(resource: str, fcyc) -> dict[str, Any]:
     """Run FASTSim on one cycle; energies at the battery per km.
 
     ``battery_chemical`` = ``res.energy_out_chemical_joules`` (battery loss included),
@@ -271,7 +271,7 @@ def run_fastsim(resource: str, fcyc) -> dict[str, float]:
     """
     fs = _fastsim()
     sd = fs.SimDrive(fs.Vehicle.from_resource(resource), fcyc)
-    sd.walk()
+    sd.run()
     d = sd.to_dict()
     st = d["veh"]["state"]
     bev = d["veh"]["pt_type"]["BEV"]
@@ -292,12 +292,15 @@ def run_fastsim(resource: str, fcyc) -> dict[str, float]:
                 "battery_loss": per_km(rs["energy_loss_joules"]), "auxiliaries": per_km(st["energy_aux_joules"])}}
 
 
-def run_bevtarget(v: Vehicle, cycle: Cycle) -> dict[str, float]:
-    """Run bevtarget on one cycle from a full battery, same quantities as ``run_fastsim``."""
+def run_bevtarget(v: Vehicle, cycle: Cycle, *, soc_start: float | None = None) -> dict[str, Any]:
+    """Run bevtarget on one cycle (default from a full battery), same quantities as ``run_fastsim``.
+
+    ``soc_start``: displayed SoC at the start (None = full).
+    """
     from bevtarget.sim.compile import compile_vehicle
     from bevtarget.sim.run import run_cycle
 
-    r = run_cycle(compile_vehicle(v), cycle)
+    r = run_cycle(compile_vehicle(v), cycle, soc_start=soc_start)
     km = r.distance_m / 1000.0
 
     def per_km(name: str) -> float:

@@ -1,0 +1,707 @@
+"""Stages 4-5: vehicle definition (edit the main parameters) and sensitivity / optimization.
+
+Edits go through ``bevtarget.vehicle.load.with_overrides`` (schema-checked) and, for the
+cell counts, ``bevtarget.sensitivity.parameters.apply_changes`` (which can carry the pack
+mass into the curb mass). The analyses are the library's: ``univariate`` (the thesis's
+sensitivity matrix), ``vehicle_morris`` / ``vehicle_sobol``, ``RuleModel`` (rule-based
+prediction), ``bevtarget.optimize.inverse.solve`` and ``bevtarget.optimize.multiobjective.pareto_front``.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import streamlit as st
+
+from bevtarget.app import plots, ui
+from bevtarget.app.state import STAGES
+from bevtarget.errors import InputError
+
+
+# --------------------------------------------------------------------------- stage 4
+@dataclass(frozen=True)
+class EditField:
+    path: str  # dotted Vehicle path
+    label: str  # display label with unit
+    kind: str  # "float" | "int" | "text" | "choice"
+    step: float = 0.01
+    fmt: str = "%.3f"
+    choices: tuple[str, ...] = ()
+
+
+GROUPS: dict[str, tuple[EditField, ...]] = {
+    "Body and aerodynamics": (
+        EditField("body.curb_mass_kg", "Curb mass [kg]", "float", 5.0, "%.1f"),
+        EditField("body.drag_coefficient", "Drag coefficient Cx [-]", "float", 0.001, "%.4f"),
+        EditField("body.frontal_area_m2", "Frontal area [m²]", "float", 0.01, "%.3f"),
+    ),
+    "Tires": (
+        EditField("front.tire.size", "Front tire size (e.g. 225/45R18)", "text"),
+        EditField("rear.tire.size", "Rear tire size (e.g. 225/45R18)", "text"),
+        EditField("front.tire.rolling_resistance_kg_per_t", "Front rolling resistance [kg/t]", "float", 0.1, "%.2f"),
+        EditField("rear.tire.rolling_resistance_kg_per_t", "Rear rolling resistance [kg/t]", "float", 0.1, "%.2f"),
+        EditField("front.tire.friction_coefficient", "Front tire friction μ [-]", "float", 0.01, "%.3f"),
+        EditField("rear.tire.friction_coefficient", "Rear tire friction μ [-]", "float", 0.01, "%.3f"),
+    ),
+    "Gear ratios": (
+        EditField("front.drive.transmission.ratio", "Front gear ratio [-]", "float", 0.01, "%.3f"),
+        EditField("rear.drive.transmission.ratio", "Rear gear ratio [-]", "float", 0.01, "%.3f"),
+    ),
+    "Battery pack": (
+        EditField("battery.pack.cells_series", "Cells in series [-]", "int", 1, "%d"),
+        EditField("battery.pack.cells_parallel", "Cells in parallel [-]", "int", 1, "%d"),
+    ),
+    "Torque split and auxiliaries": (
+        EditField("control.torque_split", "Torque split rule", "choice", choices=("fixed", "capability")),
+        EditField("control.front_torque_share", "Front share of the torque demand (fixed split) [-]", "float", 0.01,
+                  "%.3f"),
+        EditField("auxiliaries.lv_load_w", "Auxiliary load, 12 V side [W]", "float", 10.0, "%.0f"),
+        EditField("auxiliaries.hv_load_w", "Auxiliary load, HV side (e.g. HVAC) [W]", "float", 50.0, "%.0f"),
+    ),
+}
+CELL_PARAMS = {"battery.pack.cells_series": "cells_series", "battery.pack.cells_parallel": "cells_parallel"}
+
+
+def _get(obj: Any, path: str) -> Any:
+    for part in path.split("."):
+        if obj is None:
+            return None
+        obj = getattr(obj, part)
+    return obj
+
+
+def schema_bounds(path: str) -> tuple[float | None, float | None, str]:
+    """(lower, upper, text) of a Vehicle field from its schema (``gt``/``ge``/``lt``/``le``)."""
+    from pydantic import BaseModel
+
+    from bevtarget.vehicle.schema import Vehicle
+
+    model: Any = Vehicle
+    parts = path.split(".")
+    for part in parts[:-1]:
+        ann = model.model_fields[part].annotation
+        nxt = None
+        for cand in getattr(ann, "__args__", (ann,)):
+            if isinstance(cand, type) and issubclass(cand, BaseModel):
+                nxt = cand
+        model = nxt
+    f = model.model_fields[parts[-1]]
+    lo = hi = None
+    txt = []
+    for m in f.metadata:
+        for attr, sym in (("gt", ">"), ("ge", "≥"), ("lt", "<"), ("le", "≤")):
+            v = getattr(m, attr, None)
+            if v is not None:
+                txt.append(f"{sym} {v:g}")
+                if attr in ("gt", "ge"):
+                    lo = float(v)
+                else:
+                    hi = float(v)
+    return lo, hi, ("allowed " + " and ".join(txt)) if txt else ""
+
+
+def _widget_key(path: str) -> str:
+    return f"v{st.session_state.get('veh_ver', 0)}.{path}"
+
+
+def _edit_widget(col: Any, f: EditField, value: Any) -> None:
+    key = _widget_key(f.path)
+    lo, hi, rng = schema_bounds(f.path)
+    desc = rng
+    if f.kind == "text":
+        col.text_input(f.label, value=str(value), key=key, max_chars=20, help="ISO/ETRTO size, width/aspect R rim")
+    elif f.kind == "choice":
+        col.selectbox(f.label, list(f.choices), index=list(f.choices).index(value), key=key,
+                      help="fixed: the front share below; capability: in proportion to each axle's available force")
+    elif f.kind == "int":
+        col.number_input(f.label, value=int(value), step=1, key=key, help=desc,
+                         min_value=None if lo is None else int(lo), max_value=None if hi is None else int(hi))
+    else:
+        col.number_input(f.label, value=float(value), step=f.step, format=f.fmt, key=key, help=desc,
+                         min_value=lo, max_value=hi)
+
+
+def stage_vehicle() -> None:
+    fl = ui.flow()
+    st.header(STAGES["vehicle"])
+    v = fl.vehicle
+    st.caption(ui.md(f"Vehicle {v.name} (architecture {fl.code}). Edit the main parameters and apply; every value is "
+                     "checked against the vehicle schema (the allowed range is in each field's help). Other "
+                     "parameters: download, edit and upload the workbooks in stage 3."))
+    with st.form("vehicle_form"):
+        for group, fields in GROUPS.items():
+            present = [f for f in fields if _get(v, f.path) is not None]
+            if not present:
+                continue
+            st.markdown(f"**{group}**")
+            cols = st.columns(3)
+            for i, f in enumerate(present):
+                _edit_widget(cols[i % 3], f, _get(v, f.path))
+        ui.default("k.cells_coupled", True)
+        st.checkbox("A change of the cell counts changes the curb mass by the pack mass change", key="k.cells_coupled")
+        submitted = st.form_submit_button("Apply the changes", type="primary", key="btn_apply_edits")
+    if submitted:
+        _apply_edits()
+    c1, c2 = st.columns(2)
+    if fl.base_vehicle is not None and fl.vehicle is not fl.base_vehicle:
+        c2.button("Back to the architecture's values", key="btn_reset_vehicle", on_click=_reset_vehicle)
+    st.subheader("Current vehicle")
+    from bevtarget.app.pages_search import vehicle_summary
+
+    vehicle_summary(fl.vehicle, fl.base_vehicle)
+    c1.button("Use this vehicle definition →", key="btn_confirm_vehicle", on_click=_confirm_vehicle, type="primary")
+
+
+def _confirm_vehicle() -> None:
+    fl = ui.flow()
+    fl.vehicle_confirmed = True
+    ui.go_to("optimization")
+
+
+def _set_vehicle(v: Any, why: str) -> None:
+    """Make ``v`` the study's vehicle: rewrite its definition folder; later stages start again."""
+    from bevtarget.io.vehicle_folder import write_vehicle_folder
+
+    fl = ui.flow()
+    write_vehicle_folder(v, fl.study.vehicle_folder, force=True)
+    fl.clear_after("architecture", why)
+    fl.vehicle = v
+    st.session_state["veh_ver"] = st.session_state.get("veh_ver", 0) + 1
+
+
+def _reset_vehicle() -> None:
+    fl = ui.flow()
+    try:
+        _set_vehicle(fl.base_vehicle, "vehicle reset to the architecture")
+    except InputError as exc:
+        fl.messages.append("; ".join(exc.problems))
+
+
+def _apply_edits() -> None:
+    from bevtarget.sensitivity.parameters import apply_changes
+    from bevtarget.vehicle.load import with_overrides
+
+    fl = ui.flow()
+    v = fl.vehicle
+    overrides: dict[str, Any] = {}
+    cells: dict[str, float] = {}
+    for fields in GROUPS.values():
+        for f in fields:
+            old = _get(v, f.path)
+            if old is None:
+                continue
+            new = st.session_state.get(_widget_key(f.path), old)
+            if f.kind == "text":
+                new = str(new).strip()
+            if new == old or (f.kind == "float" and new is not None and abs(float(new) - float(old)) <= 1e-12 * max(
+                    1.0, abs(float(old)))):
+                continue
+            if new is None:
+                continue
+            if f.path in CELL_PARAMS:
+                cells[CELL_PARAMS[f.path]] = int(new) / int(old) - 1.0
+            else:
+                overrides[f.path] = new
+    if not overrides and not cells:
+        st.info("Nothing changed.")
+        return
+    try:
+        nv = with_overrides(v, overrides) if overrides else v
+        notes: list[str] = []
+        if cells:
+            ch = apply_changes(nv, cells, coupled=bool(st.session_state.get("k.cells_coupled", True)))
+            nv, notes = ch.vehicle, ch.notes
+        from bevtarget.sim.compile import compile_vehicle
+
+        compile_vehicle(nv)  # what the schema cannot see (a tire size, a motor's base speed) fails here
+        _set_vehicle(nv, "vehicle edited")
+    except InputError as exc:
+        ui.show_input_error(exc, "The changes were not applied; the vehicle is unchanged")
+        return
+    fl.study.add_log("edit", "vehicle edited: " + ", ".join(sorted([*overrides, *cells])))
+    fl.study.save()
+    fl.messages.append("Applied: " + ", ".join(sorted([*overrides, *(f"battery.pack.{c}" for c in cells)]))
+                       + (". " + "; ".join(notes) if notes else "."))
+    st.rerun()
+
+
+# --------------------------------------------------------------------------- stage 5
+DEFAULT_OUTPUTS: tuple[str, ...] = (
+    "wltc_range_km", "wltc_consumption_battery_wh_per_km", "t_0_100kmh_s", "t_0_200kmh_s", "quarter_mile_s",
+    "t_80_120kmh_s", "top_speed_kmh", "cs150_range_km", "max_launch_grade_pct", "charge_dc_5_85_min",
+    "peak_battery_power_3s_kw",
+)
+
+
+def _workers() -> int | None:
+    """Worker processes for the analyses (the sidebar setting; None: all cores)."""
+    n = int(st.session_state.get("k.workers", 0) or 0)
+    return n or None
+
+
+def design_base() -> Any:
+    """The vehicle the analyses start from: the one before an applied optimization, else the current one."""
+    fl = ui.flow()
+    return fl.optimized_from if fl.optimized_from is not None else fl.vehicle
+
+
+def _params_for(v: Any) -> list[str]:
+    from bevtarget.sensitivity.parameters import PARAMETERS, not_applicable
+
+    return [p for p, par in PARAMETERS.items() if not not_applicable(par, v)]
+
+
+def _param_label(name: str) -> str:
+    from bevtarget.sensitivity.parameters import get_parameter
+
+    return get_parameter(name).label
+
+
+def _fig_label(key: str) -> str:
+    from bevtarget.targeting.targets import label
+
+    return label(key)
+
+
+def _study_figures() -> list[str]:
+    from bevtarget.procedures.status import FIGURE_LABELS
+
+    fl = ui.flow()
+    return [t.key for t in fl.study.targets if t.key in FIGURE_LABELS] if fl.study is not None else []
+
+
+def _default_outputs() -> list[str]:
+    out = _study_figures()
+    out += [k for k in DEFAULT_OUTPUTS if k not in out]
+    return out
+
+
+def stage_optimization() -> None:
+    st.header(STAGES["optimization"])
+    base = design_base()
+    st.caption(ui.md(f"Analyses of {base.name}. The sensitivity matrix (spec §3.4) feeds the rule-based what-if "
+                     "(spec §3.5.1): predictions in milliseconds, checked by simulation at validation."))
+    tabs = st.tabs(["Sensitivity matrix", "Rule-based what-if", "Inverse solve", "Global sensitivity", "Pareto front"])
+    with tabs[0]:
+        _tab_sensitivity(base)
+    with tabs[1]:
+        _tab_what_if(base)
+    with tabs[2]:
+        _tab_inverse(base)
+    with tabs[3]:
+        _tab_global(base)
+    with tabs[4]:
+        _tab_pareto(base)
+    st.divider()
+    _apply_box(base)
+
+
+def _tab_sensitivity(base: Any) -> None:
+    from bevtarget.procedures.status import FIGURE_LABELS
+    from bevtarget.sensitivity.univariate import univariate
+
+    fl = ui.flow()
+    params = _params_for(base)
+    ui.default("k.sens.params", params)
+    ui.default("k.sens.outputs", _default_outputs())
+    ui.default("k.sens.coupled", True)
+    st.multiselect("Design parameters (each varied alone by its default percentages)", params, key="k.sens.params",
+                   format_func=_param_label)
+    st.multiselect("Figures", list(FIGURE_LABELS), key="k.sens.outputs", format_func=_fig_label)
+    st.checkbox("Cell-count changes carry their pack mass into the curb mass (coupled)", key="k.sens.coupled")
+    if st.button("Run the sensitivity analysis", key="btn_sens", type="primary"):
+        with ui.user_errors("Sensitivity analysis"):
+            sel = list(st.session_state["k.sens.params"])
+            outs = list(st.session_state["k.sens.outputs"])
+            if not sel or not outs:
+                raise InputError(["choose at least one parameter and one figure"])
+            res = ui.run_with_progress(
+                "Univariate sensitivity",
+                lambda cb: univariate(base, sel, outputs=outs, coupled=bool(st.session_state["k.sens.coupled"]),
+                                      workers=_workers(), progress=cb),
+                "Sensitivity analysis done")
+            fl.sensitivity = res
+            fl.what_if = None
+    res = fl.sensitivity
+    if res is None:
+        st.info("Run the analysis to see the matrix (about 0.1-0.3 s of simulation per variation).")
+        return
+    m = res.labelled_matrix()
+    st.plotly_chart(plots.sensitivity_heatmap(m, f"Sensitivity [% / %] of {res.vehicles[0]}"), width="stretch",
+                    key="plot_sens")
+    st.caption(f"{res.n_statuses} statuses in {res.elapsed_s:.1f} s. Sensitivity = figure change % / parameter "
+               "change % (least-squares slope through the origin over the variations).")
+    with st.expander("Trends and notes"):
+        st.dataframe(res.trend().rename(index=_fig_label, columns=_param_label), width="stretch")
+        for n in res.notes:
+            st.write(ui.md(n))
+    with tempfile.TemporaryDirectory() as td:
+        data = res.write_excel(Path(td) / "sensitivity.xlsx").read_bytes()
+    st.download_button("Download the sensitivity workbook (.xlsx)", data, file_name="sensitivity.xlsx",
+                       key="dl_sens", mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
+
+
+def _wi_key(p: str) -> str:
+    return f"k.wi.{p}"
+
+
+def current_changes(base: Any) -> dict[str, float]:
+    """The what-if changes [%] the user set (non-zero only)."""
+    out = {}
+    for p in _params_for(base):
+        c = st.session_state.get(_wi_key(p))
+        if c:
+            out[p] = float(c)
+    return out
+
+
+def set_changes(changes_pct: dict[str, float]) -> None:
+    """Button callback: put changes [%] into the what-if inputs (the others to 0)."""
+    for k in list(st.session_state.keys()):
+        if isinstance(k, str) and k.startswith("k.wi."):
+            st.session_state[k] = 0.0
+    for p, c in changes_pct.items():
+        st.session_state[_wi_key(p)] = round(float(c), 4)
+    st.session_state["k.wi.msg"] = "what-if set to " + ", ".join(f"{_param_label(p)} {c:+.2f} %"
+                                                                   for p, c in changes_pct.items() if c)
+
+
+def _tab_what_if(base: Any) -> None:
+    from bevtarget.optimize.rule_based import RuleModel
+    from bevtarget.sensitivity.parameters import apply_changes, base_value, get_parameter
+    from bevtarget.targeting.validate import check_targets, vehicle_values
+
+    fl = ui.flow()
+    msg = st.session_state.pop("k.wi.msg", None)
+    if msg:
+        st.success(ui.md(msg))
+    params = _params_for(base)
+    st.caption("Relative change of each parameter [%]. With the sensitivity matrix of the changed parameters the "
+               "prediction below updates at once, without simulation.")
+    cols = st.columns(4)
+    for i, p in enumerate(params):
+        ui.default(_wi_key(p), 0.0)
+        par = get_parameter(p)
+        cols[i % 4].number_input(f"{par.label}: change [%]", min_value=-50.0, max_value=50.0, step=0.5,
+                                 key=_wi_key(p), format="%.2f", help=f"now {base_value(par, base):.4g}")
+    changes = current_changes(base)
+    if not changes:
+        fl.what_if = None
+        st.info("All changes are 0: set a change to see its predicted effect.")
+        return
+    try:
+        ch = apply_changes(base, {p: c / 100.0 for p, c in changes.items()},
+                           coupled=bool(st.session_state.get("k.sens.coupled", True)))
+    except InputError as exc:
+        ui.show_input_error(exc, "These changes do not give a valid vehicle")
+        fl.what_if = None
+        return
+    applied_pct = {p: 100.0 * a for p, a in ch.applied.items() if a}
+    rows = [{"Parameter": get_parameter(p).label, "Now": ui.fmt(base_value(get_parameter(p), base)),
+             "Change [%]": f"{a:+.2f}", "New": ui.fmt(base_value(get_parameter(p), ch.vehicle))}
+            for p, a in applied_pct.items()]
+    st.dataframe(pd.DataFrame(rows), hide_index=True)
+    for n in ch.notes:
+        st.caption(ui.md(n))
+    res = fl.sensitivity
+    missing = [p for p in applied_pct if res is None or p not in res.params]
+    if missing:
+        st.warning("No sensitivity data for " + ", ".join(_param_label(p) for p in missing)
+                   + ": run the sensitivity matrix with these parameters for a prediction "
+                   "(the changes can still be applied and validated by simulation).")
+        fl.what_if = {"changes_pct": applied_pct, "predicted": None, "vehicle": ch.vehicle}
+        return
+    model = RuleModel(res)
+    baseline = res.baselines[res.vehicles[0]]
+    total, notes = model.predict_changes_pct(applied_pct)
+    pred = model.predict(baseline, applied_pct)
+    table = pd.DataFrame({
+        "Figure": [_fig_label(o) for o in model.outputs],
+        "Baseline": [ui.fmt(baseline.get(o)) for o in model.outputs],
+        "Rule based": [ui.fmt(pred.get(o)) for o in model.outputs],
+        "Change [%]": [f"{t:+.2f}" if np.isfinite(t) else "—" for t in total],
+    })
+    st.markdown("**Rule-based prediction**")
+    st.dataframe(table, hide_index=True, width="stretch")
+    for n in notes:
+        st.caption(ui.md(n))
+    if fl.study is not None and len(fl.study.targets):
+        values = dict(vehicle_values(ch.vehicle))
+        values.update({k: (None if not np.isfinite(v) else v) for k, v in pred.items()})
+        checks = check_targets(fl.study.targets, values,
+                               {k: "not among the analysed figures" for k in fl.study.targets.keys if k not in values})
+        st.markdown("**Targets with the predicted values**")
+        st.dataframe(checks_frame(checks), hide_index=True, width="stretch")
+    fl.what_if = {"changes_pct": applied_pct, "predicted": pred, "vehicle": ch.vehicle}
+
+
+def checks_frame(checks: list[Any]) -> pd.DataFrame:
+    """Target checks as a display table (units in the headers' cells)."""
+    rows = []
+    for c in checks:
+        rows.append({"Target": c.label, "Min": ui.fmt(c.min_value), "Max": ui.fmt(c.max_value),
+                     "Value": ui.fmt(c.value), "Met": "✓ met" if c.met else "✗ missed",
+                     "Margin": "—" if c.margin is None else f"{c.margin:+.4g} {c.unit}".strip(),
+                     "Checked at": c.stage, "Note": c.note})
+    return pd.DataFrame(rows)
+
+
+def _inverse_defaults(base: Any) -> tuple[str, list[str]]:
+    """Pre-filled inverse targets: the study's targets the chosen architecture misses in the database."""
+    from bevtarget.sensitivity.parameters import PARAMETERS
+    from bevtarget.targeting.validate import vehicle_values
+
+    fl = ui.flow()
+    lines: list[str] = []
+    free: list[str] = []
+    if fl.study is None:
+        return "wltc_range_km>=500", ["drag_coefficient"]
+    row: dict[str, Any] = {}
+    if fl.research is not None and fl.code is not None:
+        t = fl.research.table
+        hit = t[t["code"].astype(str) == fl.code]
+        if len(hit):
+            row = hit.iloc[0].to_dict()
+    row.update(vehicle_values(base))
+    for t in fl.study.targets:
+        v = row.get(t.key)
+        if v is None or (isinstance(v, float) and not np.isfinite(v)) or not t.meets([v])[0]:
+            if t.max_value is not None and (v is None or v > t.max_value):
+                lines.append(f"{t.key}<={t.max_value:g}")
+            elif t.min_value is not None:
+                lines.append(f"{t.key}>={t.min_value:g}")
+            if t.key in PARAMETERS:
+                free.append(t.key)
+    if not lines:
+        lines = ["wltc_range_km>=500"]
+    return "\n".join(lines), free or ["drag_coefficient"]
+
+
+def _tab_inverse(base: Any) -> None:
+    from bevtarget.optimize.inverse import solve
+
+    fl = ui.flow()
+    text, free = _inverse_defaults(base)
+    ui.default("k.inv.targets", text)
+    ui.default("k.inv.free", [p for p in free if p in _params_for(base)])
+    st.caption("Which change of the free parameters meets the targets, found by simulation (one parameter and one "
+               "target: Brent's method; more: the smallest normalised change, COBYQA).")
+    st.text_area("Targets, one per line (KEY>=VALUE, KEY<=VALUE; figures or design parameters)", key="k.inv.targets",
+                 height=90, max_chars=2000)
+    st.multiselect("Free parameters (within their default ranges)", _params_for(base), key="k.inv.free",
+                   format_func=_param_label)
+    if st.button("Solve", key="btn_inverse", type="primary"):
+        with ui.user_errors("Inverse solve"), st.spinner("Solving by simulation…"):
+            lines = [ln.strip() for ln in st.session_state["k.inv.targets"].splitlines() if ln.strip()]
+            free_sel = list(st.session_state["k.inv.free"])
+            if not free_sel:
+                raise InputError(["choose at least one free parameter"])
+            fl.inverse = solve(base, lines, free_sel, coupled=bool(st.session_state.get("k.sens.coupled", True)))
+    inv = fl.inverse
+    if inv is None:
+        return
+    (st.success if inv.feasible else st.warning)(ui.md(inv.message))
+    st.dataframe(pd.DataFrame([{"Parameter": _param_label(p), "Change [%]": f"{c:+.3f}",
+                                "New value": ui.fmt(inv.new_values.get(p))} for p, c in inv.changes_pct.items()]),
+                 hide_index=True)
+    t = inv.targets.copy()
+    st.dataframe(t[["target", "label", "baseline", "achieved", "met", "margin"]], hide_index=True,
+                 width="stretch")
+    if len(inv.side_effects):
+        with st.expander("What the change does to the other figures"):
+            se = inv.side_effects[["label", "baseline", "solved", "change_pct"]].rename(
+                columns={"label": "Figure", "baseline": "Baseline", "solved": "Solved", "change_pct": "Change [%]"})
+            st.dataframe(se, hide_index=True, width="stretch")
+    st.caption(f"{inv.n_evaluations} simulations in {inv.elapsed_s:.1f} s ({inv.method}).")
+    st.button("Use this change in the what-if", key="btn_inv_use", on_click=set_changes, args=(dict(inv.changes_pct),))
+
+
+def _tab_global(base: Any) -> None:
+    from bevtarget.procedures.status import FIGURE_LABELS
+    from bevtarget.sensitivity.global_ import vehicle_morris, vehicle_sobol
+
+    fl = ui.flow()
+    params = _params_for(base)
+    ui.default("k.gl.method", "Morris screening")
+    ui.default("k.gl.params", [p for p in ("drag_coefficient", "curb_mass_kg", "cells_parallel", "gear_ratio_front")
+                               if p in params])
+    ui.default("k.gl.outputs", _study_figures()[:3] or ["wltc_range_km", "t_0_100kmh_s"])
+    ui.default("k.gl.n", 8)
+    ui.default("k.gl.seed", 0)
+    st.caption("Global sensitivity over the parameters' whole ranges at once (SALib): interactions included, "
+               "which the one-at-a-time matrix leaves out.")
+    st.radio("Method", ["Morris screening", "Sobol indices"], key="k.gl.method", horizontal=True)
+    st.multiselect("Parameters", params, key="k.gl.params", format_func=_param_label)
+    st.multiselect("Figures", list(FIGURE_LABELS), key="k.gl.outputs", format_func=_fig_label)
+    morris = st.session_state["k.gl.method"].startswith("Morris")
+    c1, c2 = st.columns(2)
+    c1.number_input("Trajectories (Morris) / base samples N (Sobol)", min_value=2, max_value=4096, step=2,
+                    key="k.gl.n", help="Morris: r (D + 1) simulations; Sobol: N (D + 2) (N a power of 2)")
+    c2.number_input("Seed", min_value=0, max_value=2**31 - 1, step=1, key="k.gl.seed")
+    if st.button("Run the global sensitivity", key="btn_global", type="primary"):
+        with ui.user_errors("Global sensitivity"):
+            ps, outs = list(st.session_state["k.gl.params"]), list(st.session_state["k.gl.outputs"])
+            if not ps or not outs:
+                raise InputError(["choose at least one parameter and one figure"])
+            n, seed = int(st.session_state["k.gl.n"]), int(st.session_state["k.gl.seed"])
+            coupled = bool(st.session_state.get("k.sens.coupled", True))
+            if morris:
+                fn = lambda cb: vehicle_morris(base, outs, ps, trajectories=n, seed=seed, coupled=coupled,  # noqa: E731
+                                               workers=_workers(), progress=cb)
+            else:
+                fn = lambda cb: vehicle_sobol(base, outs, ps, n=n, seed=seed, coupled=coupled,  # noqa: E731
+                                              workers=_workers(), progress=cb)
+            fl.global_result = ui.run_with_progress("Global sensitivity", fn, "Global sensitivity done")
+    g = fl.global_result
+    if g is None:
+        return
+    labels = dict(zip(g.problem.names, g.problem.labels, strict=True))
+    outs = list(g.outputs)
+    ui.default("k.gl.show", outs[0])
+    if st.session_state.get("k.gl.show") not in outs:
+        st.session_state["k.gl.show"] = outs[0]
+    out = st.selectbox("Show", outs, key="k.gl.show", format_func=_fig_label)
+    fig = (plots.morris_bars if hasattr(g, "trajectories") else plots.sobol_bars)(g.indices, out, labels)
+    st.plotly_chart(fig, width="stretch", key="plot_global")
+    st.caption(f"{g.n_evaluations} simulations in {g.elapsed_s:.1f} s, seed {g.seed}.")
+    for n in g.notes:
+        st.caption(ui.md(n))
+
+
+def _tab_pareto(base: Any) -> None:
+    from bevtarget.optimize.multiobjective import pareto_front
+    from bevtarget.procedures.status import FIGURE_LABELS
+
+    fl = ui.flow()
+    params = _params_for(base)
+    figs = list(FIGURE_LABELS)
+    ui.default("k.po.o1", "wltc_range_km")
+    ui.default("k.po.s1", "max")
+    ui.default("k.po.o2", "t_0_100kmh_s")
+    ui.default("k.po.s2", "min")
+    ui.default("k.po.params", [p for p in ("drag_coefficient", "cells_parallel", "gear_ratio_front") if p in params])
+    ui.default("k.po.targets", "")
+    ui.default("k.po.pop", 12)
+    ui.default("k.po.gen", 5)
+    ui.default("k.po.seed", 0)
+    st.caption("NSGA-II (pymoo) over the chosen parameters: the designs no other design beats on both objectives.")
+    c = st.columns(4)
+    c[0].selectbox("Objective 1", figs, key="k.po.o1", format_func=_fig_label)
+    c[1].radio("Objective 1 is better", ["max", "min"], key="k.po.s1", horizontal=True,
+               format_func=lambda s: {"max": "higher", "min": "lower"}[s])
+    c[2].selectbox("Objective 2", figs, key="k.po.o2", format_func=_fig_label)
+    c[3].radio("Objective 2 is better", ["max", "min"], key="k.po.s2", horizontal=True,
+               format_func=lambda s: {"max": "higher", "min": "lower"}[s])
+    st.multiselect("Parameters", params, key="k.po.params", format_func=_param_label)
+    st.text_area("Constraints, one per line (e.g. t_0_100kmh_s<=3.5); optional", key="k.po.targets", height=70,
+                 max_chars=2000)
+    c = st.columns(3)
+    c[0].number_input("Population", min_value=4, max_value=400, step=2, key="k.po.pop")
+    c[1].number_input("Generations", min_value=1, max_value=200, step=1, key="k.po.gen")
+    c[2].number_input("Seed", min_value=0, max_value=2**31 - 1, step=1, key="k.po.seed")
+    if st.button("Find the Pareto front", key="btn_pareto", type="primary"):
+        with ui.user_errors("Pareto front"):
+            objs = [f"{st.session_state['k.po.o1']}:{st.session_state['k.po.s1']}",
+                    f"{st.session_state['k.po.o2']}:{st.session_state['k.po.s2']}"]
+            ps = list(st.session_state["k.po.params"])
+            cons = [ln.strip() for ln in st.session_state["k.po.targets"].splitlines() if ln.strip()]
+            fl.pareto = ui.run_with_progress(
+                "NSGA-II generations",
+                lambda cb: pareto_front(base, ps, objs, cons, pop_size=int(st.session_state["k.po.pop"]),
+                                        n_gen=int(st.session_state["k.po.gen"]), seed=int(st.session_state["k.po.seed"]),
+                                        coupled=bool(st.session_state.get("k.sens.coupled", True)),
+                                        workers=_workers(), progress=cb),
+                "Pareto front found")
+    pf = fl.pareto
+    if pf is None:
+        return
+    front = pf.front.reset_index(drop=True)
+    if front.empty:
+        st.warning("No feasible design was found: relax the constraints or widen the parameters.")
+        return
+    o = [ob.key for ob in pf.objectives]
+    ui.default("k.po.pick", 0)
+    if int(st.session_state.get("k.po.pick", 0)) >= len(front):
+        st.session_state["k.po.pick"] = 0
+    pick = st.number_input(f"Design to look at (0 to {len(front) - 1})", min_value=0, max_value=len(front) - 1,
+                           step=1, key="k.po.pick")
+    st.plotly_chart(plots.pareto_scatter(front, o[0], o[1] if len(o) > 1 else o[0], highlight=int(pick)),
+                    width="stretch", key="plot_pareto")
+    show = [c for c in front.columns if c.endswith("_pct") or c in o or c == "feasible"]
+    st.dataframe(front[show].rename(columns=lambda c: _param_label(c[:-4]) + " change [%]" if c.endswith("_pct")
+                                    else _fig_label(c)), width="stretch")
+    st.caption(f"{pf.n_evaluations} simulations in {pf.elapsed_s:.1f} s ({pf.pop_size} × {pf.n_gen}, seed {pf.seed}).")
+    row = front.iloc[int(pick)]
+    st.button("Use this design's changes in the what-if", key="btn_pareto_use", on_click=set_changes,
+              args=({p: float(row[f"{p}_pct"]) for p in pf.params},))
+
+
+def _apply_box(base: Any) -> None:
+    fl = ui.flow()
+    st.subheader("Apply and go on")
+    changes = current_changes(base)
+    if fl.optimized_from is not None and fl.applied_changes_pct:
+        st.info(ui.md("Applied to the vehicle: " + ", ".join(f"{_param_label(p)} {c:+.2f} %"
+                                                              for p, c in fl.applied_changes_pct.items())))
+    c1, c2, c3 = st.columns(3)
+    if changes:
+        c1.button("Apply the what-if changes to the vehicle →", key="btn_apply_changes", type="primary",
+                  on_click=_apply_changes, args=(changes,))
+    else:
+        c1.caption("Set changes in the what-if (or take them from the inverse solve / Pareto front) to apply them.")
+    c2.button("Validate the vehicle as it is →", key="btn_skip_optimization", on_click=_skip_optimization)
+    if fl.optimized_from is not None:
+        c3.button("Undo the applied changes", key="btn_undo_changes", on_click=_undo_changes)
+
+
+def _apply_changes(changes_pct: dict[str, float]) -> None:
+    from bevtarget.sensitivity.parameters import apply_changes
+
+    fl = ui.flow()
+    base = design_base()
+    try:
+        ch = apply_changes(base, {p: c / 100.0 for p, c in changes_pct.items()},
+                           coupled=bool(st.session_state.get("k.sens.coupled", True)))
+        keep = (fl.sensitivity, fl.global_result, fl.inverse, fl.pareto, fl.what_if)
+        _set_vehicle(ch.vehicle, "optimization applied")
+    except InputError as exc:
+        fl.messages.append("The changes were not applied: " + "; ".join(exc.problems))
+        return
+    fl.vehicle_confirmed = True
+    fl.sensitivity, fl.global_result, fl.inverse, fl.pareto, fl.what_if = keep
+    fl.optimized_from = base
+    fl.applied_changes_pct = {p: 100.0 * a for p, a in ch.applied.items() if a}
+    fl.optimization_done = True
+    fl.study.add_log("optimize", "changes applied: " + ", ".join(f"{p} {c:+.3f} %"
+                                                                 for p, c in fl.applied_changes_pct.items()))
+    fl.study.save()
+    ui.go_to("validation")
+
+
+def _skip_optimization() -> None:
+    fl = ui.flow()
+    fl.optimization_done = True
+    fl.validation = None
+    fl.rule_check = None
+    ui.go_to("validation")
+
+
+def _undo_changes() -> None:
+    fl = ui.flow()
+    base = fl.optimized_from
+    keep = (fl.sensitivity, fl.global_result, fl.inverse, fl.pareto, fl.what_if)
+    try:
+        _set_vehicle(base, "applied changes undone")
+    except InputError as exc:
+        fl.messages.append("; ".join(exc.problems))
+        return
+    fl.vehicle_confirmed = True
+    fl.sensitivity, fl.global_result, fl.inverse, fl.pareto, fl.what_if = keep
+    fl.optimized_from = None
+    fl.applied_changes_pct = {}
+

@@ -1,0 +1,421 @@
+"""Stages 1-3: required targets, required priority, architecture choice (spec §3.1-3.3).
+
+Every action calls the study workflow the CLI calls (``bevtarget.targeting.study``:
+``Study.create``, ``research``, ``prioritize``, ``choose_architecture``) and shows its result.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import streamlit as st
+
+from bevtarget.app import plots, services, ui
+from bevtarget.app.state import STAGES
+from bevtarget.errors import InputError
+
+# --------------------------------------------------------------------------- presets
+#: the thesis's starting panel (spec Figure 35) comes from bevtarget.targeting.targets.DEFAULT_TARGETS;
+#: the case study of spec §3.6: mass 2300-2400 kg, 0-100 km/h < 3.5 s, WLTC range > 500 km, Cx < 0.314
+CASE_STUDY_NAME = "CS_Veh_01"
+CASE_STUDY_TARGETS: dict[str, tuple[float | None, float | None]] = {
+    "curb_mass_kg": (2300.0, 2400.0),
+    "t_0_100kmh_s": (None, 3.5),
+    "wltc_range_km": (500.0, None),
+    "wltc_consumption_battery_wh_per_km": (190.0, 400.0),  # the panel's default, kept wide (spec §3.6)
+}
+CASE_STUDY_EXTRA: dict[str, tuple[float | None, float | None, bool]] = {
+    "drag_coefficient": (None, 0.314, True),  # checked at validation (the database is searched without it)
+}
+CASE_STUDY_PRIORITIES = {"performance": 1, "range": 3, "price": 1}  # price: the panel's default (Figure 37)
+DEFAULT_STUDY_NAME = "BEV_study_01"
+
+PRIORITY_LEGEND = ("1: low priority · 2: medium priority · 3: high priority. "
+                   "Example: price = 3, performance = 1, range = 3 → an economic vehicle with a high range.")
+
+
+def _panel_targets() -> list[Any]:
+    from bevtarget.targeting.targets import DEFAULT_TARGETS
+
+    return list(DEFAULT_TARGETS)
+
+
+def _step(key: str) -> float:
+    from bevtarget.targeting.targets import unit
+
+    u = unit(key)
+    return {"kg": 10.0, "s": 0.1, "km": 10.0, "Wh/km": 5.0, "USD": 1000.0, "kWh": 1.0, "km/h": 5.0}.get(u, 0.01)
+
+
+def _init_target_widgets() -> None:
+    ui.default("k.study_name", DEFAULT_STUDY_NAME)
+    for t in _panel_targets():
+        ui.default(f"k.t.{t.key}.min", t.min_value)
+        ui.default(f"k.t.{t.key}.max", t.max_value)
+    ui.default("k.t.extra", [])
+    for dim in ("performance", "range", "price"):
+        ui.default(f"k.p.{dim}", 1)
+    ui.default("k.p.method", "equal")
+
+
+def load_case_study() -> None:
+    """Button callback: fill stages 1 and 2 with the thesis case study (spec §3.6)."""
+    st.session_state["k.study_name"] = CASE_STUDY_NAME
+    for key, (lo, hi) in CASE_STUDY_TARGETS.items():
+        st.session_state[f"k.t.{key}.min"] = lo
+        st.session_state[f"k.t.{key}.max"] = hi
+    st.session_state["k.t.extra"] = list(CASE_STUDY_EXTRA)
+    for key, (lo, hi, val) in CASE_STUDY_EXTRA.items():
+        st.session_state[f"k.t.{key}.min"] = lo
+        st.session_state[f"k.t.{key}.max"] = hi
+        st.session_state[f"k.t.{key}.val"] = val
+    for dim, p in CASE_STUDY_PRIORITIES.items():
+        st.session_state[f"k.p.{dim}"] = p
+    st.session_state["k.replace_study"] = True
+
+
+def reset_panel() -> None:
+    """Button callback: back to the thesis's panel defaults (spec Figure 35)."""
+    st.session_state["k.study_name"] = DEFAULT_STUDY_NAME
+    for t in _panel_targets():
+        st.session_state[f"k.t.{t.key}.min"] = t.min_value
+        st.session_state[f"k.t.{t.key}.max"] = t.max_value
+    st.session_state["k.t.extra"] = []
+    for dim in ("performance", "range", "price"):
+        st.session_state[f"k.p.{dim}"] = 1
+
+
+def _targets_from_widgets() -> Any:
+    from bevtarget.targeting.targets import Targets
+
+    data: dict[str, Any] = {}
+    for t in _panel_targets():
+        data[t.key] = {"min": st.session_state.get(f"k.t.{t.key}.min"), "max": st.session_state.get(f"k.t.{t.key}.max")}
+    for key in st.session_state.get("k.t.extra", []):
+        lo, hi = st.session_state.get(f"k.t.{key}.min"), st.session_state.get(f"k.t.{key}.max")
+        stage = "validation" if st.session_state.get(f"k.t.{key}.val") else "research"
+        data[key] = {"min": lo, "max": hi, "stage": stage}
+    # a row with both bounds empty is "no target" (the panel's rows may be left blank)
+    data = {k: v for k, v in data.items() if v["min"] is not None or v["max"] is not None}
+    if not data:
+        raise InputError(["give at least one bound (a min or a max) for one target"])
+    return Targets.from_mapping(data, source="required targets")
+
+
+def _bound_inputs(key: str, label: str) -> None:
+    c0, c1, c2 = st.columns([3, 2, 2])
+    c0.markdown(f"**{ui.md(label)}**")
+    step = _step(key)
+    fmt = "%.3f" if step < 0.1 else ("%.1f" if step < 1 else "%.0f")
+    c1.number_input(f"Min · {label}", key=f"k.t.{key}.min", value=None, step=step, format=fmt,
+                    label_visibility="collapsed", placeholder="no minimum")
+    c2.number_input(f"Max · {label}", key=f"k.t.{key}.max", value=None, step=step, format=fmt,
+                    label_visibility="collapsed", placeholder="no maximum")
+
+
+# --------------------------------------------------------------------------- stage 1
+def stage_targets(db_path: Any) -> None:
+    from bevtarget.targeting.targets import known_keys, label
+
+    fl = ui.flow()
+    _init_target_widgets()
+    st.header(STAGES["targets"])
+    st.caption("Give the bounds the new vehicle must meet (inclusive; leave a field empty for no bound), "
+               "name the study, and search the architecture database. Keep the ranges wide at first (spec §3.6).")
+    b1, b2, _ = st.columns([2, 2, 3])
+    b1.button("Load the thesis case study", key="btn_case_study", on_click=load_case_study,
+              help="Mass 2300-2400 kg, 0-100 km/h ≤ 3.5 s, WLTC range ≥ 500 km, Cx ≤ 0.314 (checked at validation); "
+                   "priorities range 3, performance 1 (thesis §3.6)")
+    b2.button("Thesis panel defaults", key="btn_panel_defaults", on_click=reset_panel)
+    st.text_input("Study name (names the study folder and its Excel workbook)", key="k.study_name", max_chars=80)
+    h0, h1, h2 = st.columns([3, 2, 2])
+    h0.caption("Target")
+    h1.caption("Min")
+    h2.caption("Max")
+    for t in _panel_targets():
+        _bound_inputs(t.key, label(t.key))
+    panel = {t.key for t in _panel_targets()}
+    with st.expander("More targets (optional)", expanded=bool(st.session_state.get("k.t.extra"))):
+        options = [k for k in known_keys() if k not in panel]
+        st.multiselect("Add targets on other figures or parameters", options, key="k.t.extra", format_func=label)
+        for key in st.session_state.get("k.t.extra", []):
+            ui.default(f"k.t.{key}.min", None)
+            ui.default(f"k.t.{key}.max", None)
+            ui.default(f"k.t.{key}.val", False)
+            _bound_inputs(key, label(key))
+            st.checkbox(f"Check “{label(key)}” only at validation (do not filter the database with it)",
+                        key=f"k.t.{key}.val")
+    try:
+        from bevtarget.targeting.study import safe_study_name
+
+        safe = safe_study_name(st.session_state.get("k.study_name", ""))
+    except InputError as exc:
+        ui.show_input_error(exc, "Study name")
+        safe = None
+    if safe is not None and (fl.study is None or fl.study.name != safe) and safe in services.existing_studies():
+        ui.default("k.replace_study", False)
+        st.checkbox(f"A study named {safe} already exists in {services.studies_root()}: replace it", key="k.replace_study")
+    info = services.database_info(db_path)
+    has_db = bool(info.get("exists")) and int(info.get("architectures", 0) or 0) > 0
+    if not has_db:
+        st.warning("There is no architecture database yet: build it first (the panel below, or the sidebar).")
+        from bevtarget.app import shell
+
+        shell.build_panel(db_path, key="main")
+        return
+    if st.button("Architecture research", key="btn_research", type="primary", disabled=safe is None):
+        _do_research(db_path, safe)
+    res = fl.research
+    if res is None:
+        return
+    st.subheader(f"Matching architectures: {res.count} of {res.n_total}")
+    for line in res.summary():
+        st.write(ui.md(line))
+    if res.count == 0:
+        if len(res.nearest):
+            st.caption("Nearest misses (how far outside each target, in its unit):")
+            st.dataframe(ui.labelled(res.nearest, _near_label), hide_index=True)
+        return
+    show_sections(res.table, res.sections, key="k.sec1")
+    st.download_button("Download the matching architectures (CSV)", res.table.to_csv(index=False).encode(),
+                       file_name=f"{fl.study.name}_research.csv", mime="text/csv", key="dl_research")
+    st.button("Continue to 2. Required priority →", key="next_targets", on_click=ui.go_to, args=("priorities",),
+              type="primary")
+
+
+def _near_label(c: str) -> str:
+    from bevtarget.targeting.targets import label
+
+    if c.endswith("_miss"):
+        return f"{label(c[:-5])}: miss"
+    return {"code": "Code", "distance": "Distance [-]"}.get(c, label(c))
+
+
+def _do_research(db_path: Any, safe: str) -> None:
+    from bevtarget.targeting.study import Study, research
+
+    fl = ui.flow()
+    with ui.user_errors("Architecture research"):
+        targets = _targets_from_widgets()
+        db = services.load_database(db_path)
+        for note in db.notes:
+            st.warning(ui.md(note))
+        study = fl.study if fl.study is not None and fl.study.name == safe else None
+        if study is None:
+            study = Study.create(safe, folder=services.studies_root(),
+                                 force=bool(st.session_state.get("k.replace_study")))
+        res = research(study, db.frame, targets, db_path=db_path)
+        fl.study = study
+        fl.research = res
+        fl.clear_after("targets", "new architecture research")
+
+
+def show_sections(table: pd.DataFrame, sections: dict[str, list[str]], key: str,
+                  styler: Any = None, extra_first: tuple[str, ...] = ()) -> None:
+    """A table split into the thesis's sections (codes / parameters / results), with labelled columns."""
+    from bevtarget.targeting.targets import label
+
+    names = ["All columns", *sections]
+    ui.default(key, names[0])
+    choice = st.radio("Columns", names, key=key, horizontal=True, label_visibility="collapsed")
+    if choice == "All columns":
+        cols = [c for s in sections.values() for c in s]
+    else:
+        cols = list(sections[choice])
+        if "code" in table.columns and "code" not in cols:
+            cols = ["code", *cols]
+    cols = [c for c in extra_first if c in table.columns and c not in cols] + cols
+    view = table[cols]
+    cfg = {c: st.column_config.Column(label(c)) for c in cols}
+    cfg.update({c: st.column_config.NumberColumn(label(c), format="%.4g")
+                for c in cols if pd.api.types.is_float_dtype(view[c])})
+    data = view if styler is None else styler(view)
+    st.dataframe(data, hide_index=True, column_config=cfg, width="stretch")
+
+
+# --------------------------------------------------------------------------- stage 2
+def stage_priorities(db_path: Any) -> None:
+    from bevtarget.targeting.priorities import DIMENSIONS
+
+    fl = ui.flow()
+    _init_target_widgets()
+    st.header(STAGES["priorities"])
+    st.info(PRIORITY_LEGEND)
+    cols = st.columns(3)
+    names = {"performance": "Performance (0-100 km/h)", "range": "Range (WLTC)", "price": "Price (component cost)"}
+    for c, dim in zip(cols, ("performance", "range", "price"), strict=True):
+        c.number_input(f"{names[dim]} priority [1-3]", min_value=1, max_value=3, step=1, key=f"k.p.{dim}")
+    with st.expander("Clustering options"):
+        st.radio("Each dimension is cut in three parts by", ["equal", "tertile"], key="k.p.method", horizontal=True,
+                 format_func=lambda m: {"equal": "equal widths (thesis)", "tertile": "equal counts (tertiles)"}[m])
+    if st.button("Select architectures", key="btn_priorities", type="primary"):
+        _do_priorities(db_path)
+    pr = fl.priority_result
+    if pr is None:
+        return
+    st.subheader(f"Shortlist: {len(pr.kept)} of {len(pr.table)} architectures kept")
+    for line in pr.summary():
+        st.write(ui.md(line))
+    if len(pr.kept) == 0:
+        st.warning("No architecture is in the clusters these priorities keep: lower a priority, or widen the targets.")
+        return
+    from bevtarget.targeting.targets import sections_of
+
+    secs = sections_of(pr.kept.columns)
+    extra = ("rank", "cluster", "score")
+    st.caption("Highlighted: the top 3 of each column (spec Table 29).")
+
+    def styler(view: pd.DataFrame) -> Any:
+        flags = pr.top3.reindex(index=view.index, columns=view.columns, fill_value=False).fillna(False)
+        css = pd.DataFrame(np.where(flags.to_numpy(bool), "background-color: #ffe08a; font-weight: bold", ""),
+                           index=view.index, columns=view.columns)
+        return view.style.apply(lambda _: css, axis=None).format(ui.fmt, subset=[
+            c for c in view.columns if pd.api.types.is_float_dtype(view[c])])
+
+    show_sections(pr.kept, secs, key="k.sec2", styler=styler, extra_first=extra)
+    dims = [DIMENSIONS[d][0] for d in ("performance", "range", "price")]
+    if all(d in pr.table.columns for d in dims):
+        st.plotly_chart(plots.architectures_3d(pr.table, pr.codes, dims), width="stretch", key="plot3d")
+    st.download_button("Download the shortlist (CSV)", pr.kept.to_csv(index=False).encode(),
+                       file_name=f"{fl.study.name}_shortlist.csv", mime="text/csv", key="dl_shortlist")
+    st.button("Continue to 3. Architecture choice →", key="next_priorities", on_click=ui.go_to,
+              args=("architecture",), type="primary")
+
+
+def _do_priorities(db_path: Any) -> None:
+    from bevtarget.targeting.priorities import Priorities
+    from bevtarget.targeting.study import prioritize
+
+    fl = ui.flow()
+    with ui.user_errors("Priorities"):
+        pri = Priorities(**{d: int(st.session_state[f"k.p.{d}"]) for d in ("performance", "range", "price")})
+        db = services.load_database(db_path)
+        pr = prioritize(fl.study, db.frame, pri, method=st.session_state.get("k.p.method", "equal"), db_path=db_path)
+        fl.priority_result = pr
+        fl.clear_after("priorities", "new priorities")
+
+
+# --------------------------------------------------------------------------- stage 3
+def _choice_label(pr: Any, code: str) -> str:
+    row = pr.kept[pr.kept["code"].astype(str) == code].iloc[0]
+    parts = [f"#{int(row['rank'])}  {code}"]
+    for key, unit, fmt in (("curb_mass_kg", "kg", "{:.0f}"), ("t_0_100kmh_s", "s", "{:.2f}"),
+                           ("wltc_range_km", "km", "{:.0f}"), ("drag_coefficient", "Cx", "{:.3f}"),
+                           ("cost_usd", "USD", "{:,.0f}")):
+        if key in row and pd.notna(row[key]):
+            parts.append(fmt.format(row[key]) + f" {unit}")
+    return " · ".join(parts)
+
+
+def stage_architecture() -> None:
+    fl = ui.flow()
+    pr = fl.priority_result
+    st.header(STAGES["architecture"])
+    codes = pr.codes
+    ui.default("k.choice", codes[0])
+    if st.session_state.get("k.choice") not in codes:
+        st.session_state["k.choice"] = codes[0]
+    st.selectbox("Vehicle architecture (shortlist, best score first)", codes, key="k.choice",
+                 format_func=lambda c: _choice_label(pr, c))
+    if fl.vehicle is not None:
+        st.caption("Creating the vehicle again replaces the vehicle definition folder of the study, with any edits.")
+    if st.button("Create the vehicle of this architecture", key="btn_choose", type="primary"):
+        _do_choose(st.session_state["k.choice"])
+    if fl.vehicle is None:
+        return
+    st.success(ui.md(f"Vehicle {fl.vehicle.name} of architecture {fl.code}; "
+                     f"its definition folder: {fl.study.vehicle_folder}"))
+    vehicle_summary(fl.vehicle, fl.base_vehicle if fl.base_vehicle is not fl.vehicle else None)
+    _vehicle_files()
+    st.button("Continue to 4. Vehicle definition →", key="next_architecture", on_click=ui.go_to, args=("vehicle",),
+              type="primary")
+
+
+def _do_choose(code: str) -> None:
+    from bevtarget.io.vehicle_folder import load_vehicle_folder
+    from bevtarget.targeting.study import choose_architecture
+
+    fl = ui.flow()
+    with ui.user_errors("Architecture choice"), st.spinner(f"Writing the vehicle definition of {code}…"):
+        folder = choose_architecture(fl.study, code=code, force=True)
+        v = load_vehicle_folder(folder)
+        fl.clear_after("priorities", "new architecture chosen")
+        fl.code = fl.study.choice["code"]
+        fl.base_vehicle = v
+        fl.vehicle = v
+        st.session_state["veh_ver"] = st.session_state.get("veh_ver", 0) + 1
+
+
+def vehicle_summary(vehicle: Any, reference: Any = None) -> None:
+    """The vehicle's main parameters (and the change from ``reference`` when given)."""
+    from bevtarget.targeting.targets import label
+    from bevtarget.targeting.validate import vehicle_values
+
+    vals = vehicle_values(vehicle)
+    ref = vehicle_values(reference) if reference is not None else {}
+    rows = []
+    for k, v in vals.items():
+        row = {"Parameter": label(k) if label(k) != k else _extra_label(k), "Value": ui.fmt(v)}
+        if reference is not None:
+            r = ref.get(k)
+            row["Architecture"] = ui.fmt(r)
+            row["Changed"] = "yes" if r is not None and v is not None and abs(float(v) - float(r)) > 1e-12 * max(
+                1.0, abs(float(r))) else ""
+        rows.append(row)
+    rows.insert(0, {"Parameter": "Tires front / rear", "Value": f"{vehicle.front.tire.size} / {vehicle.rear.tire.size}",
+                    **({"Architecture": f"{reference.front.tire.size} / {reference.rear.tire.size}", "Changed": ""}
+                       if reference is not None else {})})
+    st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch")
+
+
+def _extra_label(k: str) -> str:
+    return {
+        "peak_torque_front_nm": "Front peak torque, all motors [N·m]",
+        "peak_torque_rear_nm": "Rear peak torque, all motors [N·m]",
+        "peak_power_front_w": "Front peak power, all motors [W]",
+        "peak_power_rear_w": "Rear peak power, all motors [W]",
+        "peak_power_total_w": "Total peak power [W]",
+        "front_torque_share": "Front share of the torque demand [-]",
+    }.get(k, k)
+
+
+def _vehicle_files() -> None:
+    from bevtarget.app import uploads
+    from bevtarget.io.vehicle_folder import write_vehicle_folder
+
+    fl = ui.flow()
+    folder = fl.study.vehicle_folder
+    st.subheader("Vehicle definition workbooks")
+    st.caption("One Excel workbook per component (spec §3.3). Download them, edit values in Excel, and upload the "
+               "edited workbooks (or the whole folder as a .zip). Every cell is checked before the vehicle changes.")
+    if folder is not None and folder.is_dir():
+        st.download_button("Download the vehicle definition folder (.zip)", uploads.folder_zip(folder),
+                           file_name=f"{fl.study.name}_vehicle.zip", mime="application/zip", key="dl_vehicle_zip")
+    n = st.session_state.get("upload_n", 0)
+    files = st.file_uploader(f"Upload edited workbooks (.xlsx), the folder (.zip) or a vehicle file (.yaml); "
+                             f"at most {uploads.MAX_UPLOAD_MB} MB each", accept_multiple_files=True, key=f"upload_{n}",
+                             help="The file types are checked by the app (not by the file dialog), so a wrong file "
+                                  "gets a message saying why it was refused.")
+    if st.button("Load the uploaded files", key="btn_upload", disabled=not files):
+        try:
+            got = uploads.load_uploads([uploads.Upload(f.name, f.getvalue()) for f in files], folder)
+        except InputError as exc:
+            ui.show_input_error(exc, "The upload was not used; the vehicle is unchanged")
+            return
+        with ui.user_errors("Saving the uploaded vehicle"):
+            v = got.vehicle
+            write_vehicle_folder(v, folder, force=True)
+            fl.clear_after("architecture", "new vehicle uploaded")
+            fl.base_vehicle = v
+            fl.vehicle = v
+            fl.study.add_log("upload", f"vehicle definition uploaded ({', '.join(got.replaced)})")
+            fl.study.save()
+            st.session_state["veh_ver"] = st.session_state.get("veh_ver", 0) + 1
+            st.session_state["upload_n"] = n + 1
+            st.session_state["upload_msg"] = f"Loaded {', '.join(got.replaced)}: the vehicle definition was updated."
+            st.rerun()
+    msg = st.session_state.pop("upload_msg", None)
+    if msg:
+        st.success(ui.md(msg))

@@ -1,0 +1,435 @@
+"""The web app in Streamlit's headless test harness (``streamlit.testing.v1.AppTest``).
+
+The flow of the thesis case study (spec §3.6) through all six stages on a small database
+(16 architectures: the 12 that meet the case-study targets plus the thesis's sedan, SUV and
+sport references and one more), bad uploads that must leave the study intact, the database
+built from the app, and ``bevtarget app`` serving on 127.0.0.1.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+import zipfile
+from pathlib import Path
+
+import pytest
+from openpyxl import load_workbook
+from streamlit.testing.v1 import AppTest
+from typer.testing import CliRunner
+
+from bevtarget.app import services, uploads
+from bevtarget.app.state import STAGE_IDS, Flow
+from bevtarget.errors import InputError
+
+MAIN = Path(__file__).resolve().parents[1] / "src" / "bevtarget" / "app" / "main.py"
+
+#: the 12 architectures of the full database that meet the case-study targets (mass 2300-2400 kg,
+#: 0-100 km/h <= 3.5 s, WLTC range >= 500 km, consumption 190-400 Wh/km), with Cx 0.23 or 0.33,
+#: plus the thesis's sedan / SUV / sport references (spec Table 13) and 2111111011011.
+SMALL_DB_CODES = [
+    "3111133033012", "3111133033021", "4111111011022", "4111111022021", "4111122011012", "4111122022011",
+    "4333311033022", "4333322033012", "4333333011022", "4333333022021", "4333333033012", "4333333033021",
+    "1111111011011", "5222211011021", "8333333022012", "2111111011011",
+]
+CX_TARGET = 0.314  # spec §3.6: "The aerodynamic coefficient Cx must be less than 0.314"
+
+
+@pytest.fixture(scope="module")
+def small_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from bevtarget.database import build_database
+
+    path = tmp_path_factory.mktemp("appdb") / "small.duckdb"
+    build_database(path, codes=SMALL_DB_CODES, progress=False, workers=1)
+    return path
+
+
+@pytest.fixture
+def app_env(small_db: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A fresh BEVTARGET_HOME per test and the small database for the app."""
+    home = tmp_path / "home"
+    home.mkdir()
+    monkeypatch.setenv("BEVTARGET_HOME", str(home))
+    monkeypatch.setenv(services.DB_ENV, str(small_db))
+    return home
+
+
+def new_app() -> AppTest:
+    at = AppTest.from_file(str(MAIN), default_timeout=180)
+    at.session_state["k.workers"] = 1  # analyses in this process: no pool start-up in the test
+    return run(at)
+
+
+def run(at: AppTest) -> AppTest:
+    at.run()
+    assert not at.exception, [e.message for e in at.exception]
+    return at
+
+
+def plain(markdown: str) -> str:
+    """Markdown text as the user reads it (the app escapes markdown characters in messages)."""
+    return re.sub(r"\\(.)", r"\1", markdown)
+
+
+def errors(at: AppTest) -> list[str]:
+    return [plain(e.value) for e in at.error]
+
+
+def flow(at: AppTest) -> Flow:
+    return at.session_state["flow"]
+
+
+def click(at: AppTest, key: str) -> AppTest:
+    at.button(key=key).click()
+    return run(at)
+
+
+def headers(at: AppTest) -> list[str]:
+    return [h.value for h in at.header]
+
+
+def to_architecture(at: AppTest) -> str:
+    """Stages 1-3 of the case study; returns the chosen code (Cx above the target, as in the thesis)."""
+    click(at, "btn_case_study")
+    click(at, "btn_research")
+    click(at, "next_targets")
+    click(at, "btn_priorities")
+    click(at, "next_priorities")
+    return to_architecture_stage3(at)
+
+
+# --------------------------------------------------------------------------- gating (no Streamlit)
+def test_flow_gating_and_clearing() -> None:
+    fl = Flow()
+    assert fl.unlocked("targets") and not any(fl.unlocked(s) for s in STAGE_IDS[1:])
+
+    class R:
+        count = 3
+
+    fl.research = R()
+    assert fl.unlocked("priorities") and not fl.unlocked("architecture")
+    fl.vehicle, fl.code, fl.vehicle_confirmed, fl.optimization_done = object(), "x", True, True
+    fl.priority_result = type("P", (), {"kept": [1]})()
+    assert fl.unlocked("validation")
+    fl.clear_after("targets", "new research")
+    assert fl.priority_result is None and fl.vehicle is None and not fl.optimization_done
+    assert fl.furthest() == "priorities"
+    assert "new research" in fl.messages[0]
+
+
+def test_locked_stages_until_done(app_env: Path) -> None:
+    at = new_app()
+    assert headers(at) == ["1. Required targets"]
+    for s in STAGE_IDS[1:]:
+        assert at.button(key=f"nav_{s}").disabled, s
+    assert not at.button(key="nav_targets").disabled
+    # thesis panel defaults (spec Figure 35)
+    assert at.number_input(key="k.t.curb_mass_kg.min").value == 1500
+    assert at.number_input(key="k.t.curb_mass_kg.max").value == 3000
+    assert at.number_input(key="k.t.t_0_100kmh_s.max").value == 10
+    assert at.number_input(key="k.t.wltc_range_km.max").value == 679
+    assert at.number_input(key="k.t.wltc_consumption_battery_wh_per_km.min").value == 190
+    at.session_state["nav"] = "validation"  # a locked stage asked for directly falls back
+    run(at)
+    assert "6. Test and validation" in headers(at)
+    assert any("locked" in w.value for w in at.warning)
+
+
+# --------------------------------------------------------------------------- the six stages
+def test_case_study_through_all_six_stages(app_env: Path) -> None:
+    at = new_app()
+    # 1. required targets: the thesis case study
+    click(at, "btn_case_study")
+    assert at.text_input(key="k.study_name").value == "CS_Veh_01"
+    click(at, "btn_research")
+    assert not errors(at)
+    res = flow(at).research
+    assert res.count == 12 and res.n_total == 16  # exactly the 12 case-study matches of SMALL_DB_CODES
+    assert set(res.codes) == set(SMALL_DB_CODES[:12])
+    assert any(s.value == "Matching architectures: 12 of 16" for s in at.subheader)
+    study = flow(at).study
+    assert study.workbook_path.is_file() and study.research["count"] == 12
+    assert study.targets["drag_coefficient"].stage == "validation"
+    assert not at.button(key="nav_priorities").disabled
+
+    # 2. required priority: range 3, performance 1, price 1 (set by the preset)
+    click(at, "next_targets")
+    assert headers(at) == ["2. Required priority"]
+    assert [at.number_input(key=f"k.p.{d}").value for d in ("performance", "range", "price")] == [1, 3, 1]
+    click(at, "btn_priorities")
+    pr = flow(at).priority_result
+    assert len(pr.kept) >= 1 and (pr.kept["range_level"] == 3).all()
+    assert at.get("plotly_chart"), "the 3-D plot of the architectures"
+    assert pr.top3.to_numpy().any()
+
+    # 3. architecture choice: one with Cx 0.33 > 0.314, as in the thesis
+    click(at, "next_priorities")
+    code = to_architecture_stage3(at)
+    folder = flow(at).study.vehicle_folder
+    assert (folder / "vehicle.xlsx").is_file() and (folder / "body.xlsx").is_file()
+    assert flow(at).vehicle.body.drag_coefficient == pytest.approx(0.33)
+    assert at.get("download_button")
+
+    # 4. vehicle definition: edit the curb mass, then an invalid tire size is refused
+    click(at, "next_architecture")
+    assert headers(at) == ["4. Vehicle definition"]
+    ver = at.session_state["veh_ver"]
+    at.number_input(key=f"v{ver}.body.curb_mass_kg").set_value(2320.0)
+    click(at, "btn_apply_edits")
+    assert flow(at).vehicle.body.curb_mass_kg == pytest.approx(2320.0)
+    assert flow(at).vehicle.body.drag_coefficient == pytest.approx(0.33)
+    before = flow(at).vehicle
+    ver = at.session_state["veh_ver"]
+    at.text_input(key=f"v{ver}.front.tire.size").set_value("not a tire")
+    click(at, "btn_apply_edits")
+    assert any("tire size" in e for e in errors(at))
+    assert flow(at).vehicle is before  # unchanged
+    click(at, "btn_confirm_vehicle")
+    assert headers(at) == ["5. Sensitivity and optimization"]
+
+    # 5. sensitivity matrix (2 parameters x 2 figures to keep the test short), inverse solve of Cx
+    at.multiselect(key="k.sens.params").set_value(["drag_coefficient", "curb_mass_kg"])
+    at.multiselect(key="k.sens.outputs").set_value(["wltc_range_km", "t_0_100kmh_s"])
+    run(at)
+    click(at, "btn_sens")
+    sens = flow(at).sensitivity
+    assert sens is not None and set(sens.params) == {"drag_coefficient", "curb_mass_kg"}
+    m = sens.matrix()
+    assert m.loc["wltc_range_km", "drag_coefficient"] < 0  # more drag, less range
+    assert any(c.proto.spec and "Sensitivity" in c.proto.spec for c in at.get("plotly_chart"))
+    # the inverse solve is pre-filled with the target the chosen architecture misses
+    assert at.text_area(key="k.inv.targets").value == "drag_coefficient<=0.314"
+    assert at.multiselect(key="k.inv.free").value == ["drag_coefficient"]
+    click(at, "btn_inverse")
+    inv = flow(at).inverse
+    assert inv.feasible
+    # the Cx change to reach 0.314 from 0.33: 0.314 / 0.33 - 1 = -4.848 % (tolerance: the solver's 1e-3 %)
+    assert inv.changes_pct["drag_coefficient"] == pytest.approx(100 * (CX_TARGET / 0.33 - 1), abs=2e-3)
+    click(at, "btn_inv_use")
+    assert at.number_input(key="k.wi.drag_coefficient").value == pytest.approx(inv.changes_pct["drag_coefficient"],
+                                                                              abs=1e-3)
+    wi = flow(at).what_if
+    assert wi is not None and wi["predicted"]["wltc_range_km"] > sens.baselines[sens.vehicles[0]]["wltc_range_km"]
+    click(at, "btn_apply_changes")
+    assert headers(at) == ["6. Test and validation"]
+    assert flow(at).vehicle.body.drag_coefficient <= CX_TARGET + 1e-9
+
+    # 6. test and validation
+    click(at, "btn_validate")
+    assert not errors(at)
+    val = flow(at).validation
+    checks = {c.key: c for c in val.checks}
+    assert checks["drag_coefficient"].met and checks["drag_coefficient"].value <= CX_TARGET + 1e-9
+    assert set(checks) == {"curb_mass_kg", "t_0_100kmh_s", "wltc_range_km", "wltc_consumption_battery_wh_per_km",
+                           "drag_coefficient"}
+    rep = flow(at).rule_check
+    # a 5 % Cx change predicted from the vehicle's own sensitivity curve: the thesis reports 99.21 % mean
+    # reliability for eight changes (spec §3.5.1); one change must do at least as well as 99 %
+    assert rep is not None and rep.mean_reliability > 0.99
+    assert any(s.value == "Rule based vs simulated" for s in at.subheader)
+    labels = {b.label for b in at.get("download_button")}
+    assert {"Study workbook (.xlsx)", "Status (CSV)"} <= labels
+    assert any("PNG" in lab for lab in labels)
+    twin = json.loads(flow(at).study.twin_path.read_text())
+    assert len(twin["validations"]) == 1 and twin["choice"]["code"] == code
+    assert (flow(at).study.validation_dir / "status.csv").is_file()
+    assert at.button(key="nav_validation").label.startswith("✓")
+
+
+def to_architecture_stage3(at: AppTest) -> str:
+    opts = at.selectbox(key="k.choice").options
+    code = next(o.split()[1] for o in opts if "0.330 Cx" in o)
+    at.selectbox(key="k.choice").set_value(code)
+    run(at)
+    click(at, "btn_choose")
+    assert flow(at).code == code
+    return code
+
+
+# --------------------------------------------------------------------------- bad uploads
+def _snapshot(at: AppTest) -> tuple[str, dict[str, str], str]:
+    fl = flow(at)
+    folder = fl.study.vehicle_folder
+    files = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())}
+    return fl.vehicle.model_dump_json(), files, fl.study.twin_path.read_text()
+
+
+def _upload(at: AppTest, files: list[tuple[str, bytes, str]]) -> AppTest:
+    n = at.session_state["upload_n"] if "upload_n" in at.session_state else 0  # noqa: SIM401 (no .get)
+    at.file_uploader(key=f"upload_{n}").set_value(files)
+    run(at)
+    return click(at, "btn_upload")
+
+
+XLSX = "application/vnd.openxmlformats-officedocument.spreadsheetml.sheet"
+
+
+def _edited_body(folder: Path, mass: float) -> bytes:
+    wb = load_workbook(folder / "body.xlsx")
+    ws = wb["parameters"]
+    for row in ws.iter_rows(min_row=2):
+        if row[0].value == "body.curb_mass_kg":
+            row[1].value = mass
+    buf = io.BytesIO()
+    wb.save(buf)
+    return buf.getvalue()
+
+
+def test_bad_uploads_leave_the_study_intact(app_env: Path) -> None:
+    at = new_app()
+    to_architecture(at)
+    folder = flow(at).study.vehicle_folder
+    good = _snapshot(at)
+    cases = [
+        ([("notes.txt", b"just text", "text/plain")], "wrong file type"),
+        ([("body.xlsx", b"this is not a workbook at all", XLSX)], "not an Excel workbook"),
+        ([("body.xlsx", b"PK\x03\x04" + b"\x00" * 200, XLSX)], "cannot be read as an Excel workbook"),
+        ([("chassis.xlsx", (folder / "body.xlsx").read_bytes(), XLSX)], "did you mean"),
+        ([("body.xlsx", _edited_body(folder, -5.0), XLSX)], "curb_mass_kg"),
+        ([("vehicle.zip", b"PK\x03\x04 broken zip", "application/zip")], "zip"),
+    ]
+    for files, expected in cases:
+        _upload(at, files)
+        errs = errors(at)
+        assert errs and expected in errs[0], (files[0][0], errs)
+        assert "unchanged" in errs[0]
+        assert _snapshot(at) == good, f"{files[0][0]} changed the study"
+    # out-of-range message names the workbook, the cell and the allowed range (vehicle-folder reader)
+    _upload(at, [("body.xlsx", _edited_body(folder, -5.0), XLSX)])
+    err = errors(at)[0]
+    assert "body.xlsx" in err and "allowed" in err
+    # a valid edit goes through: the vehicle changes and the folder holds it
+    _upload(at, [("body.xlsx", _edited_body(folder, 2350.0), XLSX)])
+    assert not errors(at)
+    assert flow(at).vehicle.body.curb_mass_kg == pytest.approx(2350.0)
+    assert any("Loaded body.xlsx" in plain(s.value) for s in at.success)
+    from bevtarget.io.vehicle_folder import load_vehicle_folder
+
+    assert load_vehicle_folder(folder).body.curb_mass_kg == pytest.approx(2350.0)
+
+
+def test_upload_checks_zip_members_and_sizes(tmp_path: Path) -> None:
+    from bevtarget.io.vehicle_folder import write_vehicle_folder
+    from bevtarget.vehicle.load import load_vehicle
+
+    v = load_vehicle("sedan")
+    folder = write_vehicle_folder(v, tmp_path / "veh")
+    # a zip whose members carry folders (and a traversal attempt) is read by plain file names only
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for p in folder.iterdir():
+            zf.write(p, arcname=f"../../outside/{p.name}")
+        zf.writestr("readme.txt", "ignored")
+    got = uploads.load_uploads([uploads.Upload("veh.zip", buf.getvalue())])
+    assert got.vehicle == v and got.kind == "zip"
+    assert not (tmp_path / "outside").exists()
+    # too many members
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for i in range(uploads.MAX_ZIP_MEMBERS + 1):
+            zf.writestr(f"f{i}.xlsx", b"x")
+    with pytest.raises(InputError, match="holds 65 files"):
+        uploads.load_uploads([uploads.Upload("many.zip", buf.getvalue())])
+    # too large
+    with pytest.raises(InputError, match="larger than"):
+        uploads.load_uploads([uploads.Upload("big.xlsx", b"PK\x03\x04" + b"0" * uploads.MAX_FILE_BYTES)])
+    # workbooks without a folder to go into
+    with pytest.raises(InputError, match=r"upload the whole\s+folder"):
+        uploads.load_uploads([uploads.Upload("body.xlsx", (folder / "body.xlsx").read_bytes())])
+    # a vehicle YAML file
+    from bevtarget.vehicle.load import example_path
+
+    got = uploads.load_uploads([uploads.Upload("sedan.yaml", example_path("sedan").read_bytes())])
+    assert got.vehicle == v
+
+
+def test_db_path_checks(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="must end with .duckdb"):
+        services.check_db_path(str(tmp_path / "x.csv"))
+    with pytest.raises(InputError, match="does not exist"):
+        services.check_db_path(str(tmp_path / "no" / "x.duckdb"))
+    with pytest.raises(InputError, match="control characters"):
+        services.check_db_path("a\x00b.duckdb")
+    fake = tmp_path / "fake.duckdb"
+    fake.write_bytes(b"not a database at all")
+    with pytest.raises(InputError, match="not a DuckDB database"):
+        services.check_db_path(str(fake))
+    assert services.check_db_path(str(tmp_path / "new.duckdb")) == (tmp_path / "new.duckdb").resolve()
+
+
+# --------------------------------------------------------------------------- database built from the app
+def test_database_built_from_the_app(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("BEVTARGET_HOME", str(tmp_path / "home"))
+    db = tmp_path / "fresh.duckdb"
+    monkeypatch.setenv(services.DB_ENV, str(db))
+    at = new_app()
+    assert any("no architecture database yet" in w.value for w in at.warning)
+    assert "btn_research" not in [b.key for b in at.button]
+    at.number_input(key="k.db_limit_main").set_value(3)
+    run(at)
+    click(at, "btn_build_main")
+    assert not errors(at)
+    assert any("3 architectures simulated" in s.value for s in at.success)
+    info = services.database_info(db)
+    assert info["complete"] == 3
+    run(at)
+    assert "btn_research" in [b.key for b in at.button]  # the research opens once the file holds rows
+    # the sidebar's file chooser refuses a path that is not a database
+    at.text_input(key="k.db_text").set_value(str(tmp_path / "notes.txt"))
+    run(at)
+    click(at, "btn_db_use")
+    assert any("must end with .duckdb" in e for e in errors(at))
+    assert Path(at.session_state["db_path"]) == db
+
+
+# --------------------------------------------------------------------------- bevtarget app
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_app_command_checks_its_options(tmp_path: Path) -> None:
+    from bevtarget.cli import app
+
+    r = CliRunner().invoke(app, ["app", "--help"])
+    assert r.exit_code == 0 and "--port" in r.output and "--db" in r.output
+    r = CliRunner().invoke(app, ["app", "--db", str(tmp_path / "x.txt")])
+    assert r.exit_code == 2 and "must end with .duckdb" in r.output
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        busy = s.getsockname()[1]
+        r = CliRunner().invoke(app, ["app", "--port", str(busy)])
+    assert r.exit_code == 2 and "already in use" in r.output
+
+
+def test_app_command_serves_on_localhost(small_db: Path, tmp_path: Path) -> None:
+    port = _free_port()
+    env = dict(os.environ, BEVTARGET_HOME=str(tmp_path / "home"))
+    proc = subprocess.Popen([sys.executable, "-c", "from bevtarget.cli import main; main()", "app", "--port",
+                             str(port), "--db", str(small_db)], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        first = proc.stdout.readline()
+        assert f"http://127.0.0.1:{port}" in first
+        t_end = time.monotonic() + 90
+        ok = False
+        while time.monotonic() < t_end and not ok:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/_stcore/health", timeout=2) as r:
+                    ok = r.read().decode().strip() == "ok"
+            except OSError:
+                time.sleep(0.3)
+        assert ok, "the server did not answer its health check"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)

@@ -1,0 +1,135 @@
+"""The thesis's case study (spec §3.6) end to end on a real (partial) architecture database.
+
+The database holds every architecture of HVBS 3 and 4 with the sedan (1) and sport (3)
+vehicles, 144 of the 864, simulated by ``build_database``; with the whole database the
+same targets give 21 matches (see docs/TARGETING.md), all among these.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+from openpyxl import load_workbook
+from typer.testing import CliRunner
+
+from bevtarget.targeting import Study
+from bevtarget.targeting.casestudy import CASE_STUDY_PRIORITIES, CASE_STUDY_TARGETS, run_case_study
+from bevtarget.targeting.study import choose_architecture
+from bevtarget.targeting.validate import validate_study
+
+pytestmark = pytest.mark.filterwarnings("ignore::bevtarget.database.DatabaseWarning")
+
+
+@pytest.fixture(scope="module")
+def db_path(tmp_path_factory):
+    from bevtarget.architecture import SpaceRules
+    from bevtarget.database import build_database
+
+    p = tmp_path_factory.mktemp("db") / "packs34_bodies13.duckdb"
+    build_database(p, rules=SpaceRules(packs=(3, 4), bodies=(1, 3)), workers=2, progress=False)
+    return p
+
+
+@pytest.fixture(scope="module")
+def db(db_path):
+    from bevtarget.database import open_database
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return open_database(db_path, build_if_missing=False, progress=False)
+
+
+@pytest.fixture(scope="module")
+def case(db, db_path, tmp_path_factory):
+    return run_case_study(db=db_path, folder=tmp_path_factory.mktemp("studies"))
+
+
+def test_the_case_study_targets_and_priorities_are_the_thesis_ones():
+    t = {x.key: (x.min_value, x.max_value, x.stage) for x in CASE_STUDY_TARGETS}
+    assert t == {"curb_mass_kg": (2300, 2400, "research"), "t_0_100kmh_s": (None, 3.5, "research"),
+                 "wltc_range_km": (500, None, "research"), "drag_coefficient": (None, 0.314, "validation")}
+    assert CASE_STUDY_PRIORITIES.as_dict() == {"performance": 1, "range": 3, "price": 1}
+
+
+def test_research_returns_exactly_the_architectures_meeting_the_targets(case, db):
+    ok = db[(db.curb_mass_kg >= 2300) & (db.curb_mass_kg <= 2400) & (db.t_0_100kmh_s <= 3.5)
+            & (db.wltc_range_km >= 500) & (db.status == "ok")]
+    assert case.research.count > 0, "\n".join(case.research.summary())
+    assert sorted(case.research.codes) == sorted(ok["code"])
+    assert case.research.n_total == len(db) == 144
+
+
+def test_priorities_keep_the_longest_range_third_of_the_database(case, db):
+    lo, hi = db.wltc_range_km.min(), db.wltc_range_km.max()
+    edge = lo + 2 * (hi - lo) / 3  # equal-width parts over the database span (thesis §3.2.1)
+    kept = case.priorities.kept
+    assert len(kept) > 0
+    assert (kept.wltc_range_km >= edge).all()
+    dropped = case.priorities.table[~case.priorities.table.kept]
+    assert (dropped.wltc_range_km < edge).all()
+    assert list(kept.score) == sorted(kept.score, reverse=True)
+    # top 3 per row: the three longest ranges of the shortlist are flagged
+    flagged = kept.loc[case.priorities.top3["wltc_range_km"], "wltc_range_km"]
+    assert sorted(flagged) == sorted(kept.wltc_range_km)[-3:]
+
+
+def test_choice_and_validation_reproduce_the_database(case, db):
+    code = case.study.choice["code"]
+    assert code == case.priorities.codes[0]
+    row = db.set_index("code").loc[code]
+    figs = case.validation.status.figures
+    for key in ("curb_mass_kg", "t_0_100kmh_s", "wltc_range_km", "wltc_consumption_battery_wh_per_km",
+                "top_speed_kmh", "cs150_range_km"):
+        # the folder round trip is lossless and the simulation deterministic: same numbers (1e-9 relative)
+        assert figs[key] == pytest.approx(row[key], rel=1e-9), key
+    checks = {c.key: c for c in case.validation.checks}
+    assert set(checks) == {t.key for t in CASE_STUDY_TARGETS}
+    for c in checks.values():
+        assert c.met == (c.margin is not None and c.margin >= 0)
+    assert checks["drag_coefficient"].value == row["drag_coefficient"]
+    for name in ("wltc", "acceleration"):
+        p = case.validation.plots[name]
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_thesis_story_cx_missed_then_edited_in_excel_and_met(case, db):
+    # like the thesis's choice (its Table 30: Cx above 0.314), take the sport-body architecture of the shortlist
+    sport = [c for c in case.priorities.codes if db.set_index("code").loc[c, "drag_coefficient"] > 0.314]
+    assert sport, "the shortlist holds a sport-body (Cx 0.33) architecture"
+    s = Study.open(case.study.folder)
+    folder = choose_architecture(s, code=sport[0], out=s.folder / "vehicle_sport")
+    v1 = validate_study(s)
+    cx = next(c for c in v1.checks if c.key == "drag_coefficient")
+    assert not cx.met and cx.margin == pytest.approx(0.314 - 0.33)
+    # the engineer edits body.xlsx (Cx 0.30) and validates again
+    wb = load_workbook(folder / "body.xlsx")
+    ws = wb["parameters"]
+    r = next(r for r in range(1, ws.max_row + 1) if ws.cell(row=r, column=1).value == "body.drag_coefficient")
+    ws.cell(row=r, column=2).value = 0.30
+    wb.save(folder / "body.xlsx")
+    v2 = validate_study(s)
+    cx2 = next(c for c in v2.checks if c.key == "drag_coefficient")
+    assert cx2.met and cx2.margin == pytest.approx(0.014)
+    assert v2.status.figures["wltc_range_km"] > v1.status.figures["wltc_range_km"]  # less drag, more range
+    again = Study.open(case.study.folder)
+    assert len(again.validations) == 3 and again.validations[-1]["all_met"] == v2.all_met
+
+
+def test_cli_casestudy_end_to_end(db_path, tmp_path):
+    from bevtarget.cli import app
+
+    args = ["casestudy", "--db", str(db_path), "--studies", str(tmp_path)]
+    r = CliRunner().invoke(app, [*args, "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["research"]["count"] > 0 and d["priorities"]["count"] > 0
+    assert d["choice"]["code"] == d["priorities"]["architectures"][0]["code"]
+    assert {c["key"] for c in d["validation"]["checks"]} == {t.key for t in CASE_STUDY_TARGETS}
+    assert np.isfinite(d["validation"]["figures"]["wltc_range_km"])
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 2 and "--force" in r.output  # exists: not replaced without asking
+    r = CliRunner().invoke(app, [*args, "--force"])
+    assert r.exit_code == 0 and "targets met" in r.output

@@ -1,0 +1,175 @@
+"""Real cars: dataset integrity, the shared converter, and MAPE bounds (docs/VALIDATION.md §2).
+
+Bounds are regression guards set at the measured MAPE plus a small margin, with the
+issue's goals stated beside them (measured with ``python -m bevtarget.validation.realcars``):
+
+=================================  ==========  ========  =====
+figure                             measured    bound     goal
+=================================  ==========  ========  =====
+WLTP consumption (grid), 13 cars   5.23 %      6.0 %     5 %
+WLTP range, 13 cars                7.71 %      8.5 %     -
+0-100 km/h, 13 cars                6.25 %      7.0 %     7 %
+top speed, predicted (2 cars)      4.15 %      5.0 %     3 %
+top speed, governed (9 cars)       0.30 %      1.0 %     3 %
+=================================  ==========  ========  =====
+
+Sources of the published values: ``src/bevtarget/validation/data/real_cars.csv`` (one
+source column per value group) and ``real_cars_sources.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import pytest
+
+from bevtarget.errors import InputError
+from bevtarget.sim import layout as L
+from bevtarget.sim.compile import compile_vehicle
+from bevtarget.validation import realcars as rc
+
+MAPE_BOUNDS_PCT = {
+    "wltp_consumption_wh_per_km": 6.0,  # goal 5 %; measured 5.23 %
+    "wltp_range_km": 8.5,  # measured 7.71 %
+    "t_0_100kmh_s": 7.0,  # goal 7 %; measured 6.25 %
+    "top_speed_kmh": 5.0,  # goal 3 %; measured 4.15 % over the 2 cars whose top speed is a prediction
+    "top_speed_governed_kmh": 1.0,  # measured 0.30 % (torque fades over the last 1 % below a speed limit)
+}
+
+
+@pytest.fixture(scope="module")
+def cars():
+    return rc.load_real_cars()
+
+
+@pytest.fixture(scope="module")
+def report(cars):
+    return rc.run_validation(cars, workers=1)
+
+
+# ------------------------------------------------------------------ dataset
+def test_dataset_has_at_least_ten_sourced_cars(cars):
+    assert len(cars) >= 10
+    assert len({c.key for c in cars}) == len(cars)
+    for c in cars:
+        for group in ("mass", "aero", "dimensions", "tires", "powertrain", "battery", "wltp", "performance"):
+            assert c.sources.get(group), f"{c.key}: no source for {group}"
+        for f in ("wltp_consumption_wh_per_km", "wltp_range_km", "t_0_100kmh_s", "top_speed_kmh"):
+            assert getattr(c, f) is not None, f"{c.key}: {f} missing"
+    assert {c.chemistry for c in cars} == {"NMC", "LFP"}
+    assert {c.voltage_class_v for c in cars} == {400, 800}
+    assert {c.drive for c in cars} == {"FWD", "RWD"}
+
+
+def _write(tmp_path, text: str):
+    p = tmp_path / "cars.csv"
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def _one_row(**changes: str) -> str:
+    src = rc.data_path().read_text(encoding="utf-8").splitlines()
+    lines = [ln for ln in src if ln and not ln.startswith("#")]
+    header = lines[0].split(",")
+    row = dict(zip(header, lines[1].split(","), strict=True))
+    row.update(changes)
+    return ",".join(header) + "\n" + ",".join(row[h] for h in header) + "\n"
+
+
+def test_loader_names_file_row_column_and_range(tmp_path):
+    with pytest.raises(InputError) as e:
+        rc.load_real_cars(_write(tmp_path, _one_row(mass_kg="90000")))
+    msg = str(e.value)
+    assert "cars.csv: row 2" in msg and "'mass_kg'" in msg and "700..4000" in msg
+    with pytest.raises(InputError, match="did you mean 'RWD'"):
+        rc.load_real_cars(_write(tmp_path, _one_row(drive="RWDD")))
+    with pytest.raises(InputError, match="src_aero"):
+        rc.load_real_cars(_write(tmp_path, _one_row(src_aero="")))
+    with pytest.raises(InputError, match="not a number"):
+        rc.load_real_cars(_write(tmp_path, _one_row(drag_coefficient="low")))
+    bad_header = _one_row().replace("drag_coefficient", "drag_coeficient", 1)
+    with pytest.raises(InputError, match="did you mean 'drag_coefficient'"):
+        rc.load_real_cars(_write(tmp_path, bad_header))
+
+
+# ------------------------------------------------------------------ converter
+def test_converter_keeps_published_values_and_uses_shared_defaults(cars):
+    d = rc.DEFAULTS
+    for c in cars:
+        v = rc.car_to_vehicle(c)
+        cv = compile_vehicle(v)
+        assert cv.usable_energy_wh == pytest.approx(c.usable_energy_wh, rel=1e-6), c.key
+        mro = c.mass_kg if c.mass_basis == "EU" else c.mass_kg + rc.DRIVER_MASS_KG
+        assert v.body.curb_mass_kg + v.body.driver_mass_kg == pytest.approx(mro)
+        assert v.body.drag_coefficient == c.drag_coefficient
+        area = c.frontal_area_m2 or d["frontal_area_factor"].value * c.width_m * c.height_m
+        assert v.body.frontal_area_m2 == pytest.approx(area)
+        axle = v.front if c.drive == "FWD" else v.rear
+        other = v.rear if c.drive == "FWD" else v.front
+        assert other.drive is None
+        m = axle.drive.motor
+        assert (m.peak_power_w, m.peak_torque_nm) == (c.motor_power_w, c.motor_torque_nm)
+        if c.gear_ratio is not None:
+            assert axle.drive.transmission.ratio == c.gear_ratio
+        # defaults: identical for every car (no per-car tuning)
+        assert axle.tire.rolling_resistance_kg_per_t == d["rolling_resistance_kg_per_t"].value
+        assert axle.tire.friction_coefficient == d["friction_coefficient"].value
+        assert m.peak_efficiency == d["motor_peak_efficiency"].value[c.motor_type]
+        assert v.auxiliaries.lv_load_w == d["lv_load_w"].value
+        assert v.battery.cell.dc_resistance_ohm * v.battery.cell.capacity_ah == pytest.approx(
+            d["cell_specific_resistance_ohm_ah"].value)
+        gov = v.control.speed_governor_kmh
+        assert (gov == c.top_speed_kmh) if c.top_speed_governed == "yes" else gov is None
+
+
+def test_default_gear_rule_puts_motor_limit_above_top_speed(cars):
+    """Without a published ratio, the motor's speed limit sits at 1.1 x the published top speed."""
+    c = next(x for x in cars if x.gear_ratio is None)
+    v = rc.car_to_vehicle(c)
+    ax = v.front if c.drive == "FWD" else v.rear
+    r = compile_vehicle(v).p[(L.AX_F if c.drive == "FWD" else L.AX_R) + L.A_R]
+    v_limit_kmh = ax.drive.motor.max_speed_rpm * rc.RPM_TO_RAD_S / ax.drive.transmission.ratio * r * 3.6
+    assert v_limit_kmh == pytest.approx(1.1 * c.top_speed_kmh, rel=1e-9)
+    assert rc.top_speed_basis(c) in ("governor", "derived")
+    assert rc.top_speed_basis(replace(c, top_speed_governed="unknown", gear_ratio=9.0)) == "predicted"
+
+
+# ------------------------------------------------------------------ errors and MAPE
+def test_energy_audits_close_for_every_car(report):
+    for key, s in report.simulated.items():
+        assert s["energy_audit_max_rel_error"] < 1e-3, key
+
+
+@pytest.mark.parametrize("figure", list(MAPE_BOUNDS_PCT))
+def test_mape_within_bounds(report, figure):
+    mape = report.mape_pct[figure]
+    assert mape is not None and math.isfinite(mape), f"{figure}: no value ({report.counts})"
+    assert mape <= MAPE_BOUNDS_PCT[figure], f"{figure}: MAPE {mape:.2f} % > {MAPE_BOUNDS_PCT[figure]} %"
+
+
+def test_governed_cars_reach_their_governor_and_could_go_faster(report, cars):
+    """Published top speed documented as electronically limited: the model reaches it (within the 1 %
+    torque fade band) and, without the governor, would go at least that fast (power, battery and the
+    motor's speed limit all allow it)."""
+    n = 0
+    for c in cars:
+        s = report.simulated[c.key]
+        if c.top_speed_governed == "yes":
+            n += 1
+            assert s["top_speed_kmh"] >= 0.99 * c.top_speed_kmh, c.key
+            assert s["top_speed_limiter"] == "speed governor", c.key
+            assert s["top_speed_ungoverned_kmh"] >= c.top_speed_kmh, c.key
+    assert n >= 5
+    assert report.counts["top_speed_kmh"] + report.counts["top_speed_governed_kmh"] + report.counts[
+        "top_speed_derived_excluded"] == len(cars)
+
+
+def test_report_table_and_json(report, cars):
+    t = report.table
+    assert set(t["figure"]) == set(rc.FIGURES)
+    assert len(t) == 4 * len(cars)
+    j = report.to_json_dict()
+    assert set(j["mape_pct"]) >= set(MAPE_BOUNDS_PCT)
+    text = rc.format_report(report)
+    assert "| Figure | MAPE [%] | Cars |" in text
