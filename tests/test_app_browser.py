@@ -92,8 +92,10 @@ class Walker:
 
     def idle(self) -> None:
         """Wait until the script run the last action started has finished."""
-        self.page.wait_for_timeout(300)
-        self.page.locator('[data-testid="stStatusWidget"]').wait_for(state="hidden", timeout=TIMEOUT_MS)
+        self.page.wait_for_timeout(400)
+        self.page.wait_for_function(
+            "() => !document.querySelector('[data-testid=\"stStatusWidgetRunningIcon\"]')"
+            " && !document.querySelector('[data-stale=\"true\"]')", timeout=TIMEOUT_MS)
 
     def click(self, name: str | re.Pattern[str]) -> None:
         self.page.get_by_role("button", name=name).first.click()
@@ -101,8 +103,9 @@ class Walker:
 
     def shot(self, name: str) -> Path:
         self.idle()
-        h = self.page.evaluate("() => { const m = document.querySelector('[data-testid=\"stMain\"]');"
-                               " return Math.max(m ? m.scrollHeight : 0, document.body.scrollHeight); }")
+        h = self.page.evaluate(
+            "() => Math.max(document.body.scrollHeight, ...['stAppViewContainer', 'stMain', 'stMainBlockContainer']"
+            ".map(t => document.querySelector(`[data-testid=\"${t}\"]`)).filter(Boolean).map(e => e.scrollHeight))")
         self.page.set_viewport_size({"width": 1440, "height": int(min(max(h, 900), 6000))})
         self.page.wait_for_timeout(400)
         p = self.out / name
@@ -157,7 +160,7 @@ def test_case_study_in_a_real_browser(server, tmp_path: Path) -> None:
             # 4. vehicle definition
             w.click(re.compile("Continue to 4"))
             w.text("4. Vehicle definition")
-            assert page.get_by_label("Drag coefficient Cx [-]").input_value() == "0.3300"
+            assert page.get_by_role("spinbutton", name="Drag coefficient Cx [-]").input_value() == "0.3300"
             w.shot("app_4_vehicle.png")
             w.click("Use this vehicle definition →")
 
@@ -183,7 +186,7 @@ def test_case_study_in_a_real_browser(server, tmp_path: Path) -> None:
             w.text("5 of 5 targets met.")
             w.text("Rule based vs simulated")
             w.shot("app_6_validation.png")
-            assert page.get_by_role("button", name="Study workbook (.xlsx)").count() == 1
+            assert page.get_by_role("button", name="Study workbook (.xlsx)", exact=True).count() == 1
         finally:
             browser.close()
     assert not errors, errors

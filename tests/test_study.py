@@ -227,3 +227,17 @@ def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, db_path):
     r = _cli("validate", "x", "--studies", str(tmp_path))
     assert r.exit_code == 2 and "no study" in r.output
     assert not (tmp_path.parent / "etc").exists()
+
+
+def test_later_stages_record_their_results_in_the_study(tmp_path):
+    s = Study.create("later", folder=tmp_path)
+    s.record_result("sensitivity", [{"parameter": "body.drag_coefficient", "wltc_range_km_pct_per_pct": -0.31}],
+                    ["Cx +1 % -> WLTC range -0.31 %"])
+    again = Study.open("later", folder=tmp_path)
+    assert again.results["sensitivity"]["rows"] == [{"parameter": "body.drag_coefficient",
+                                                     "wltc_range_km_pct_per_pct": -0.31}]
+    ws = load_workbook(again.workbook_path)["sensitivity"]
+    assert ws["A1"].value == "Cx +1 % -> WLTC range -0.31 %"
+    for bad in ("log", "a/b", "x" * 32, ""):
+        with pytest.raises(InputError, match="result name"):
+            s.record_result(bad, [])

@@ -130,7 +130,8 @@ def stage_vehicle() -> None:
     fl = ui.flow()
     st.header(STAGES["vehicle"])
     v = fl.vehicle
-    st.caption(ui.md(f"Vehicle {v.name} (architecture {fl.code}). Edit the main parameters and apply; every value is "
+    named = v.name if fl.code in v.name else f"{v.name} (architecture {fl.code})"
+    st.caption(ui.md(f"Vehicle {named}. Edit the main parameters and apply; every value is "
                      "checked against the vehicle schema (the allowed range is in each field's help). Other "
                      "parameters: download, edit and upload the workbooks in stage 3."))
     with st.form("vehicle_form"):

@@ -274,6 +274,7 @@ def stage_priorities(db_path: Any) -> None:
         return view.style.apply(lambda _: css, axis=None).format(ui.fmt, subset=[
             c for c in view.columns if pd.api.types.is_float_dtype(view[c])])
 
+    ui.default("k.sec2", "Performance and range results")
     show_sections(pr.kept, secs, key="k.sec2", styler=styler, extra_first=extra)
     dims = [DIMENSIONS[d][0] for d in ("performance", "range", "price")]
     if all(d in pr.table.columns for d in dims):
@@ -325,8 +326,8 @@ def stage_architecture() -> None:
         _do_choose(st.session_state["k.choice"])
     if fl.vehicle is None:
         return
-    st.success(ui.md(f"Vehicle {fl.vehicle.name} of architecture {fl.code}; "
-                     f"its definition folder: {fl.study.vehicle_folder}"))
+    st.success(ui.md(f"Vehicle {fl.vehicle.name}" + ("" if fl.code in fl.vehicle.name else f" (architecture {fl.code})")
+                     + f"; its definition folder: {fl.study.vehicle_folder}"))
     vehicle_summary(fl.vehicle, fl.base_vehicle if fl.base_vehicle is not fl.vehicle else None)
     _vehicle_files()
     st.button("Continue to 4. Vehicle definition →", key="next_architecture", on_click=ui.go_to, args=("vehicle",),
@@ -357,17 +358,21 @@ def vehicle_summary(vehicle: Any, reference: Any = None) -> None:
     ref = vehicle_values(reference) if reference is not None else {}
     rows = []
     for k, v in vals.items():
-        row = {"Parameter": label(k) if label(k) != k else _extra_label(k), "Value": ui.fmt(v)}
+        lab = label(k) if label(k) != k else _extra_label(k)
+        scale = 1.0
+        if k.startswith("peak_power"):  # W -> kW for display
+            lab, scale = lab.replace("[W]", "[kW]"), 1e-3
+        row = {"Parameter": lab, "Value": ui.fmt(None if v is None else v * scale)}
         if reference is not None:
             r = ref.get(k)
-            row["Architecture"] = ui.fmt(r)
+            row["Architecture"] = ui.fmt(None if r is None else r * scale)
             row["Changed"] = "yes" if r is not None and v is not None and abs(float(v) - float(r)) > 1e-12 * max(
                 1.0, abs(float(r))) else ""
         rows.append(row)
     rows.insert(0, {"Parameter": "Tires front / rear", "Value": f"{vehicle.front.tire.size} / {vehicle.rear.tire.size}",
                     **({"Architecture": f"{reference.front.tire.size} / {reference.rear.tire.size}", "Changed": ""}
                        if reference is not None else {})})
-    st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch")
+    st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch", height=35 * (len(rows) + 1) + 3)
 
 
 def _extra_label(k: str) -> str:

@@ -331,7 +331,11 @@ def register(app: typer.Typer) -> None:
         study: str = typer.Option(None, "--study"),
     ) -> None:
         """Rule-based prediction (spec 3.5.1): baseline / rule based / simulated / reliability."""
-        from bevtarget.optimize.rule_based import THESIS_TABLE26_CHANGES_PCT, rule_based, thesis_example_vehicle
+        from bevtarget.optimize.rule_based import (
+            THESIS_TABLE26_CHANGES_PCT,
+            rule_based,
+            thesis_example_vehicle,
+        )
 
         changes = {}
         for item in change:

@@ -33,7 +33,7 @@ import pandas as pd
 
 from bevtarget.errors import InputError
 from bevtarget.procedures.status import FIGURE_LABELS, run_status
-from bevtarget.sensitivity.evaluate import default_outputs, figure_label, tests_for
+from bevtarget.sensitivity.evaluate import default_outputs, figure_label, procedures_for
 from bevtarget.sensitivity.parameters import (
     PARAMETERS,
     apply_changes,
@@ -150,7 +150,7 @@ class _Evaluator:
         self.targets = targets
         self.coupled = coupled
         figs = [t.key for t in targets if not t.is_parameter]
-        self.tests = tests_for(figs) if figs else []
+        self.tests = procedures_for(figs) if figs else []
         self.cache: dict[tuple[float, ...], tuple[dict[str, float], dict[str, float]]] = {}
         self.n = 0
 

@@ -31,7 +31,7 @@ import pandas as pd
 from bevtarget.errors import InputError
 from bevtarget.optimize.inverse import Target, parse_target
 from bevtarget.procedures.status import FIGURE_LABELS
-from bevtarget.sensitivity.evaluate import Progress, figure_label, run_jobs, tests_for
+from bevtarget.sensitivity.evaluate import Progress, figure_label, run_jobs, procedures_for
 from bevtarget.sensitivity.parameters import (
     apply_changes,
     base_value,
@@ -289,7 +289,7 @@ def pareto_front(vehicle: Vehicle | str, params: Sequence[str] | Mapping[str, tu
     for k, opts in choices.items():
         variables[f"choice:{k}"] = Choice(options=list(opts))
     fig_keys = sorted({o.key for o in objs if o.key != COST} | {t.key for t in tgts if not t.is_parameter})
-    tests = tests_for(fig_keys) if fig_keys else []
+    tests = procedures_for(fig_keys) if fig_keys else []
     pnames = [p.name for p in plist]
     history: list[dict[str, Any]] = []
 

@@ -318,10 +318,10 @@ class Surrogate:
     def validate(self, arch: Any, values: Mapping[str, float] | None = None) -> pd.DataFrame:
         """Predict, then simulate the same vehicle: figure, predicted, low, high, simulated, error_pct, inside."""
         from bevtarget.procedures.status import run_status
-        from bevtarget.sensitivity.evaluate import tests_for
+        from bevtarget.sensitivity.evaluate import procedures_for
 
         pred = self.predict(arch, values)
-        st = run_status(pred.vehicle, tests=tests_for(self.figures))
+        st = run_status(pred.vehicle, tests=procedures_for(self.figures))
         rows = []
         for _, r in pred.table.iterrows():
             s = st.figures.get(r["figure"])

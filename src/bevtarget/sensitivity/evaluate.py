@@ -57,7 +57,7 @@ def _reference_figure_map() -> dict[str, str]:
     return figure_procedures(run_status("sedan"))
 
 
-def tests_for(outputs: Sequence[str], figure_map: dict[str, str] | None = None) -> list[str]:
+def procedures_for(outputs: Sequence[str], figure_map: dict[str, str] | None = None) -> list[str]:
     """The procedures needed for ``outputs`` (in the status's order); InputError for an unknown figure."""
     fmap = figure_map or _reference_figure_map()
     unknown = [o for o in outputs if o not in fmap]
@@ -200,7 +200,7 @@ def run_jobs(vehicles: Sequence[Vehicle], vehicle_index: np.ndarray, X: np.ndarr
     n, d = X.shape
     if d != len(params):
         raise InputError([f"X has {d} columns but {len(params)} parameters were given"])
-    tests = tuple(tests_for(outputs)) if tests is None else tuple(tests)
+    tests = tuple(procedures_for(outputs)) if tests is None else tuple(tests)
     ctx = _Context(tuple(vehicles), tuple(params), tuple(outputs), tests, coupled)
     vis = np.asarray(vehicle_index, dtype=int)
     Y = np.full((n, len(outputs)), np.nan)
@@ -299,7 +299,7 @@ class VehicleModel:
         self.vehicle = load_vehicle(base_vehicle)
         self.params = [p.name for p in resolve_parameters(list(params))]
         self.outputs = list(outputs)
-        self.tests = tests_for(self.outputs)
+        self.tests = procedures_for(self.outputs)
         self.coupled = coupled
         self.workers = workers
         self.scheduler = scheduler

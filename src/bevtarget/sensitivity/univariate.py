@@ -35,7 +35,7 @@ from bevtarget.sensitivity.evaluate import (
     figure_label,
     figure_procedures,
     run_jobs,
-    tests_for,
+    procedures_for,
 )
 from bevtarget.sensitivity.parameters import get_parameter, not_applicable, resolve_parameters
 from bevtarget.vehicle.load import load_vehicle
@@ -306,7 +306,7 @@ def univariate(vehicles: Vehicle | str | Sequence[Vehicle | str], params: Sequen
     base_status = [run_status(v) for v in vs]
     fmap = figure_procedures(base_status[0])
     outs = list(outputs) if outputs else default_outputs(base_status[0])
-    tests = tests_for(outs, fmap)
+    tests = procedures_for(outs, fmap)
     baselines = {n: {o: (np.nan if st.figures.get(o) is None else float(st.figures[o])) for o in outs}
                  for n, st in zip(names, base_status, strict=True)}
 

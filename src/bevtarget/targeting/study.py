@@ -164,6 +164,9 @@ class Study:
         The chosen architecture: code, rank, vehicle folder (relative to ``folder``), time.
     validations : list of dict
         Every validation run, oldest first (``ValidationResult.to_json_dict``).
+    results : dict
+        Results of later stages (sensitivity, optimization...), by name, each
+        ``{"time", "summary", "columns", "rows"}`` (:meth:`record_result`); one workbook sheet each.
     log : list of dict
         ``{"time", "action", "detail"}``, one per stage run.
     """
@@ -175,6 +178,7 @@ class Study:
     priorities: dict[str, Any] | None = None
     choice: dict[str, Any] | None = None
     validations: list[dict[str, Any]] = field(default_factory=list)
+    results: dict[str, dict[str, Any]] = field(default_factory=dict)
     log: list[dict[str, Any]] = field(default_factory=list)
     created_utc: str = field(default_factory=_now)
     updated_utc: str = field(default_factory=_now)
@@ -258,7 +262,8 @@ class Study:
             targets = Targets.from_records(data.get("targets") or [], source=f"{twin}: targets")
             return cls(name=str(data["name"]), folder=path, targets=targets, research=data.get("research"),
                        priorities=data.get("priorities"), choice=data.get("choice"),
-                       validations=list(data.get("validations") or []), log=list(data.get("log") or []),
+                       validations=list(data.get("validations") or []), results=dict(data.get("results") or {}),
+                       log=list(data.get("log") or []),
                        created_utc=str(data.get("created_utc", "")), updated_utc=str(data.get("updated_utc", "")))
         except KeyError as exc:
             raise InputError([f"{twin}: missing entry {exc}"]) from None
@@ -269,8 +274,34 @@ class Study:
             "bevtarget_version": bevtarget.__version__, "model_version": bevtarget.MODEL_VERSION,
             "created_utc": self.created_utc, "updated_utc": self.updated_utc,
             "targets": self.targets.to_records(), "research": self.research, "priorities": self.priorities,
-            "choice": self.choice, "validations": self.validations, "log": self.log,
+            "choice": self.choice, "validations": self.validations, "results": self.results, "log": self.log,
         })
+
+    def record_result(self, name: str, rows: list[dict[str, Any]] | pd.DataFrame, summary: list[str] | None = None,
+                      save: bool = True) -> None:
+        """Record a later stage's result table (e.g. ``"sensitivity"``) in the study; replaces one of that name.
+
+        Parameters
+        ----------
+        name : str
+            Short name, also the workbook sheet name (at most 31 characters; not a name of
+            the fixed sheets).
+        rows : list of dict or DataFrame
+            The table, unit-suffixed column names.
+        summary : list of str, optional
+            Plain-language lines shown above the table.
+        """
+        fixed = {"study", "targets", "architectures", "nearest misses", "priorities", "shortlist", "choice",
+                 "validation", "validation history", "log"}
+        key = str(name).strip()
+        if not key or len(key) > 31 or key.lower() in fixed or any(c in key for c in "[]:*?/\\"):
+            raise InputError([f"result name {name!r}: 1-31 characters, none of []:*?/\\, not one of {sorted(fixed)}"])
+        recs = _records(rows) if isinstance(rows, pd.DataFrame) else [_jsonable(dict(r)) for r in rows]
+        cols = list(dict.fromkeys(k for r in recs for k in r))
+        self.results[key] = {"time": _now(), "summary": list(summary or []), "columns": cols, "rows": recs}
+        self.add_log(key, (summary or [f"{len(recs)} rows recorded"])[0])
+        if save:
+            self.save()
 
     def add_log(self, action: str, detail: str) -> None:
         self.log.append({"time": _now(), "action": action, "detail": detail})

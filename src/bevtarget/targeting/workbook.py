@@ -13,6 +13,7 @@ Sheets, in order (each appears once its stage has run):
 * ``choice`` — the chosen architecture and its vehicle folder;
 * ``validation`` — the last validation: every target met/missed with its margin, then the
   full status; ``validation history`` — one row per validation run;
+* one sheet per recorded later-stage result (``Study.record_result``: sensitivity, optimization...);
 * ``log`` — every stage run, with time.
 """
 
@@ -288,6 +289,25 @@ def write_study_workbook(study: Any, path: Path) -> Path:
                                    " | ".join(v.get("summary", []))], 1):
                 wh.cell(row=i, column=j, value=x)
         _widths(wh, {1: 22, 2: 34, 3: 8, 4: 120})
+    for name, rec in getattr(study, "results", {}).items():
+        wr = wb.create_sheet(name[:31])
+        r = 1
+        for line in rec.get("summary", []):
+            wr.cell(row=r, column=1, value=line)
+            r += 1
+        wr.cell(row=r, column=1, value=f"recorded {rec.get('time')}").font = Font(italic=True, color="808080")
+        r += 2
+        cols = rec.get("columns", [])
+        for j, c in enumerate(cols, 1):
+            h = wr.cell(row=r, column=j, value=label(c) if c in PARAMETER_LABELS or unit(c) else c)
+            h.font, h.fill = BOLD, FILLS["head"]
+            h.alignment = Alignment(wrap_text=True)
+            wr.cell(row=r + 1, column=j, value=c).font = Font(italic=True, color="808080")
+        for i, row in enumerate(rec.get("rows", []), r + 2):
+            for j, c in enumerate(cols, 1):
+                v = row.get(c)
+                wr.cell(row=i, column=j, value=v if isinstance(v, str | int | float | bool) or v is None else str(v))
+        _widths(wr, {j: 16 for j in range(1, len(cols) + 1)})
     wl = wb.create_sheet("log")
     for j, h in enumerate(["time (UTC)", "stage", "what happened"], 1):
         c = wl.cell(row=1, column=j, value=h)
