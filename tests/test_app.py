@@ -254,6 +254,49 @@ def to_architecture_stage3(at: AppTest) -> str:
     return code
 
 
+def test_a_saved_study_reopens_in_a_new_session(app_env: Path) -> None:
+    first = new_app()
+    code = to_architecture(first)
+    at = new_app()  # a new browser session on the same studies folder
+    assert at.selectbox(key="k.open_study").options == ["CS_Veh_01"]
+    click(at, "btn_open_study")
+    fl = flow(at)
+    assert fl.study.name == "CS_Veh_01" and fl.code == code
+    assert fl.research.count == 12 and len(fl.priority_result.kept) == len(flow(first).priority_result.kept)
+    assert fl.unlocked("vehicle") and not fl.unlocked("optimization")
+    assert headers(at) == ["4. Vehicle definition"]
+    assert at.session_state["k.t.wltc_range_km.min"] == 500  # the targets are back in stage 1's fields
+
+
+def test_global_sensitivity_and_pareto_front_tabs(app_env: Path) -> None:
+    at = new_app()
+    to_architecture(at)
+    click(at, "next_architecture")
+    click(at, "btn_confirm_vehicle")
+    # Morris screening, the cheapest settings: 2 trajectories x (2 + 1) points
+    at.multiselect(key="k.gl.params").set_value(["drag_coefficient", "curb_mass_kg"])
+    at.multiselect(key="k.gl.outputs").set_value(["wltc_range_km"])
+    at.number_input(key="k.gl.n").set_value(2)
+    run(at)
+    click(at, "btn_global")
+    g = flow(at).global_result
+    assert not errors(at) and g.n_evaluations == 6
+    mu = g.indices.set_index("parameter")["mu_star"]
+    assert mu["drag_coefficient"] > 0 and mu["curb_mass_kg"] > 0  # both move the WLTC range
+    # NSGA-II: range up, 0-100 km/h down, over Cx and the front gear ratio (population 4, 2 generations)
+    at.multiselect(key="k.po.params").set_value(["drag_coefficient", "gear_ratio_front"])
+    at.number_input(key="k.po.pop").set_value(4)
+    at.number_input(key="k.po.gen").set_value(2)
+    run(at)
+    click(at, "btn_pareto")
+    assert not errors(at)
+    pf = flow(at).pareto
+    assert len(pf.front) >= 1 and pf.n_gen == 2
+    click(at, "btn_pareto_use")
+    row = pf.front.reset_index(drop=True).iloc[0]
+    assert at.number_input(key="k.wi.drag_coefficient").value == pytest.approx(row["drag_coefficient_pct"], abs=1e-3)
+
+
 # --------------------------------------------------------------------------- bad uploads
 def _snapshot(at: AppTest) -> tuple[str, dict[str, str], str]:
     fl = flow(at)

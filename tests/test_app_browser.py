@@ -5,7 +5,8 @@ browser enters the case-study targets (spec §3.6: mass 2300-2400 kg, 0-100 km/h
 WLTC range > 500 km, Cx < 0.314), the priorities (range 3, performance 1), picks a
 shortlisted architecture with Cx 0.33, runs the sensitivity matrix, solves Cx for its target,
 applies it and validates. A screenshot of every stage is saved in the test's output folder
-(``BEVTARGET_APP_SCREENSHOTS_TO=docs/img`` also copies them there, for the docs).
+(``BEVTARGET_APP_SCREENSHOTS_TO=docs/img`` also copies them there, for the docs;
+``BEVTARGET_APP_BROWSER_DB=FILE`` walks a given database, e.g. the full one, instead).
 
 Needs the system Chromium (Debian packages ``chromium`` and ``chromium-driver``, installed by
 ``scripts/install.sh``); skipped with the reason when it is absent.
@@ -54,8 +55,12 @@ def server(tmp_path_factory: pytest.TempPathFactory):
     from bevtarget.database import build_database
 
     root = tmp_path_factory.mktemp("browser")
-    db = root / "small.duckdb"
-    build_database(db, codes=SMALL_DB_CODES, progress=False, workers=1)
+    given = os.environ.get("BEVTARGET_APP_BROWSER_DB")  # e.g. the full database, for the docs' screenshots
+    if given:
+        db = Path(given)
+    else:
+        db = root / "small.duckdb"
+        build_database(db, codes=SMALL_DB_CODES, progress=False, workers=1)
     port = _free_port()
     env = dict(os.environ, BEVTARGET_HOME=str(root / "home"))
     log = (root / "server.log").open("w")
@@ -134,7 +139,7 @@ def test_case_study_in_a_real_browser(server, tmp_path: Path) -> None:
             w.click("Load the thesis case study")
             assert page.get_by_label("Study name", exact=False).input_value() == "CS_Veh_01"
             w.click("Architecture research")
-            w.text("Matching architectures: 12 of 16")
+            w.text(re.compile(r"Matching architectures: 12 of (16|864)"))
             w.shot("app_1_targets.png")
 
             # 2. required priority: range 3, performance 1

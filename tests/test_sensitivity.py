@@ -287,3 +287,21 @@ def test_cli_sobol_json():
 def test_parameter_aliases_resolve():
     assert get_parameter("Cx").name == "drag_coefficient"
     assert get_parameter("torque distribution").name == "front_torque_share"
+
+
+def test_cli_matrix_saves_into_a_study():
+    from bevtarget.targeting.study import Study
+
+    Study.create("sens_study_test", force=True)
+    r = runner.invoke(app, ["sensitivity", "matrix", "sedan", "-p", "cx", "--vary", "cx=3", "-o", "wltc_range_km",
+                            "--workers", "1", "--study", "sens_study_test"])
+    assert r.exit_code == 0, r.output
+    st = Study.open("sens_study_test")
+    assert (st.folder / "analysis" / "sensitivity_sedan.xlsx").is_file()
+    assert any(e["action"] == "sensitivity" and "analysis/sensitivity_sedan.xlsx" in e["detail"] for e in st.log)
+    # the matrix is also a sheet of the study workbook and part of the JSON twin
+    assert "sensitivity_sedan" in st.results and st.results["sensitivity_sedan"]["rows"]
+    import openpyxl
+
+    wb = openpyxl.load_workbook(st.workbook_path if hasattr(st, "workbook_path") else next(st.folder.glob("*.xlsx")))
+    assert "sensitivity_sedan" in wb.sheetnames

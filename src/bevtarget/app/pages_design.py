@@ -9,9 +9,7 @@ prediction), ``bevtarget.optimize.inverse.solve`` and ``bevtarget.optimize.multi
 
 from __future__ import annotations
 
-import tempfile
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -239,6 +237,14 @@ DEFAULT_OUTPUTS: tuple[str, ...] = (
 )
 
 
+def record(study: Any, kind: str, result: Any, summary: str) -> None:
+    """Write an analysis into the study (``<study>/analysis/``, logged), as ``--study`` does in the CLI."""
+    from bevtarget.sensitivity.results import save_to_study
+
+    with st.spinner("Saving the result in the study…"):
+        save_to_study(study, kind, result, summary=summary)
+
+
 def _workers() -> int | None:
     """Worker processes for the analyses (the sidebar setting; None: all cores)."""
     n = int(st.session_state.get("k.workers", 0) or 0)
@@ -309,6 +315,7 @@ def _tab_sensitivity(base: Any) -> None:
     fl = ui.flow()
     params = _params_for(base)
     ui.default("k.sens.params", params)
+    ui.valid_options("k.sens.params", params, multi=True)
     ui.default("k.sens.outputs", _default_outputs())
     ui.default("k.sens.coupled", True)
     st.multiselect("Design parameters (each varied alone by its default percentages)", params, key="k.sens.params",
@@ -328,6 +335,7 @@ def _tab_sensitivity(base: Any) -> None:
                 "Sensitivity analysis done")
             fl.sensitivity = res
             fl.what_if = None
+            record(fl.study, "sensitivity", res, f"univariate, {len(res.params)} parameters, {res.n_statuses} statuses")
     res = fl.sensitivity
     if res is None:
         st.info("Run the analysis to see the matrix (about 0.1-0.3 s of simulation per variation).")
@@ -341,10 +349,10 @@ def _tab_sensitivity(base: Any) -> None:
         st.dataframe(res.trend().rename(index=_fig_label, columns=_param_label), width="stretch")
         for n in res.notes:
             st.write(ui.md(n))
-    with tempfile.TemporaryDirectory() as td:
-        data = res.write_excel(Path(td) / "sensitivity.xlsx").read_bytes()
-    st.download_button("Download the sensitivity workbook (.xlsx)", data, file_name="sensitivity.xlsx",
-                       key="dl_sens", mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
+    saved = fl.study.folder / "analysis" / "sensitivity.xlsx"
+    if saved.is_file():
+        st.download_button("Download the sensitivity workbook (.xlsx)", saved.read_bytes(), file_name="sensitivity.xlsx",
+                           key="dl_sens", mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
 
 
 def _wi_key(p: str) -> str:
@@ -487,9 +495,12 @@ def _tab_inverse(base: Any) -> None:
     from bevtarget.optimize.inverse import solve
 
     fl = ui.flow()
-    text, free = _inverse_defaults(base)
-    ui.default("k.inv.targets", text)
-    ui.default("k.inv.free", [p for p in free if p in _params_for(base)])
+    if st.session_state.get("k.inv.for") != fl.code:  # pre-fill again for another architecture
+        text, free = _inverse_defaults(base)
+        st.session_state["k.inv.targets"] = text
+        st.session_state["k.inv.free"] = [p for p in free if p in _params_for(base)]
+        st.session_state["k.inv.for"] = fl.code
+    ui.valid_options("k.inv.free", _params_for(base), multi=True)
     st.caption("Which change of the free parameters meets the targets, found by simulation (one parameter and one "
                "target: Brent's method; more: the smallest normalised change, COBYQA).")
     st.text_area("Targets, one per line (KEY>=VALUE, KEY<=VALUE; figures or design parameters)", key="k.inv.targets",
@@ -503,6 +514,8 @@ def _tab_inverse(base: Any) -> None:
             if not free_sel:
                 raise InputError(["choose at least one free parameter"])
             fl.inverse = solve(base, lines, free_sel, coupled=bool(st.session_state.get("k.sens.coupled", True)))
+            record(fl.study, "inverse", fl.inverse, ("feasible: " if fl.inverse.feasible else "infeasible: ")
+                   + "; ".join(lines))
     inv = fl.inverse
     if inv is None:
         return
@@ -510,15 +523,19 @@ def _tab_inverse(base: Any) -> None:
     st.dataframe(pd.DataFrame([{"Parameter": _param_label(p), "Change [%]": f"{c:+.3f}",
                                 "New value": ui.fmt(inv.new_values.get(p))} for p, c in inv.changes_pct.items()]),
                  hide_index=True)
-    t = inv.targets.copy()
-    st.dataframe(t[["target", "label", "baseline", "achieved", "met", "margin"]], hide_index=True,
-                 width="stretch")
+    t = inv.targets
+    st.dataframe(pd.DataFrame({"Target": t["target"], "Figure or parameter": t["label"],
+                               "Baseline": [ui.fmt(x) for x in t["baseline"]],
+                               "Achieved": [ui.fmt(x) for x in t["achieved"]],
+                               "Met": ["✓ met" if m else "✗ missed" for m in t["met"]],
+                               "Margin": [ui.fmt(x) for x in t["margin"]]}), hide_index=True, width="stretch")
     if len(inv.side_effects):
         with st.expander("What the change does to the other figures"):
             se = inv.side_effects[["label", "baseline", "solved", "change_pct"]].rename(
                 columns={"label": "Figure", "baseline": "Baseline", "solved": "Solved", "change_pct": "Change [%]"})
             st.dataframe(se, hide_index=True, width="stretch")
-    st.caption(f"{inv.n_evaluations} simulations in {inv.elapsed_s:.1f} s ({inv.method}).")
+    st.caption((f"{inv.n_evaluations} simulations" if inv.n_evaluations else "No simulation needed (a target on a "
+                "parameter's own value)") + f", {inv.elapsed_s:.1f} s ({inv.method}).")
     st.button("Use this change in the what-if", key="btn_inv_use", on_click=set_changes, args=(dict(inv.changes_pct),))
 
 
@@ -531,6 +548,7 @@ def _tab_global(base: Any) -> None:
     ui.default("k.gl.method", "Morris screening")
     ui.default("k.gl.params", [p for p in ("drag_coefficient", "curb_mass_kg", "cells_parallel", "gear_ratio_front")
                                if p in params])
+    ui.valid_options("k.gl.params", params, multi=True)
     ui.default("k.gl.outputs", _study_figures()[:3] or ["wltc_range_km", "t_0_100kmh_s"])
     ui.default("k.gl.n", 8)
     ui.default("k.gl.seed", 0)
@@ -558,6 +576,8 @@ def _tab_global(base: Any) -> None:
                 fn = lambda cb: vehicle_sobol(base, outs, ps, n=n, seed=seed, coupled=coupled,  # noqa: E731
                                               workers=_workers(), progress=cb)
             fl.global_result = ui.run_with_progress("Global sensitivity", fn, "Global sensitivity done")
+            record(fl.study, "morris" if morris else "sobol", fl.global_result,
+                   f"{'Morris r' if morris else 'Sobol N'}={n}, {fl.global_result.n_evaluations} statuses")
     g = fl.global_result
     if g is None:
         return
@@ -586,6 +606,7 @@ def _tab_pareto(base: Any) -> None:
     ui.default("k.po.o2", "t_0_100kmh_s")
     ui.default("k.po.s2", "min")
     ui.default("k.po.params", [p for p in ("drag_coefficient", "cells_parallel", "gear_ratio_front") if p in params])
+    ui.valid_options("k.po.params", params, multi=True)
     ui.default("k.po.targets", "")
     ui.default("k.po.pop", 12)
     ui.default("k.po.gen", 5)
@@ -618,6 +639,8 @@ def _tab_pareto(base: Any) -> None:
                                         coupled=bool(st.session_state.get("k.sens.coupled", True)),
                                         workers=_workers(), progress=cb),
                 "Pareto front found")
+            record(fl.study, "pareto", fl.pareto, f"NSGA-II {fl.pareto.pop_size}x{fl.pareto.n_gen}, seed "
+                   f"{fl.pareto.seed}: {len(fl.pareto.front)} points")
     pf = fl.pareto
     if pf is None:
         return

@@ -17,19 +17,8 @@ from bevtarget.app.state import STAGES
 from bevtarget.errors import InputError
 
 # --------------------------------------------------------------------------- presets
-#: the thesis's starting panel (spec Figure 35) comes from bevtarget.targeting.targets.DEFAULT_TARGETS;
-#: the case study of spec §3.6: mass 2300-2400 kg, 0-100 km/h < 3.5 s, WLTC range > 500 km, Cx < 0.314
-CASE_STUDY_NAME = "CS_Veh_01"
-CASE_STUDY_TARGETS: dict[str, tuple[float | None, float | None]] = {
-    "curb_mass_kg": (2300.0, 2400.0),
-    "t_0_100kmh_s": (None, 3.5),
-    "wltc_range_km": (500.0, None),
-    "wltc_consumption_battery_wh_per_km": (190.0, 400.0),  # the panel's default, kept wide (spec §3.6)
-}
-CASE_STUDY_EXTRA: dict[str, tuple[float | None, float | None, bool]] = {
-    "drag_coefficient": (None, 0.314, True),  # checked at validation (the database is searched without it)
-}
-CASE_STUDY_PRIORITIES = {"performance": 1, "range": 3, "price": 1}  # price: the panel's default (Figure 37)
+#: the thesis's starting panel (spec Figure 35) is bevtarget.targeting.targets.DEFAULT_TARGETS; the case
+#: study of spec §3.6 is bevtarget.targeting.casestudy (the same one `bevtarget casestudy` runs)
 DEFAULT_STUDY_NAME = "BEV_study_01"
 
 PRIORITY_LEGEND = ("1: low priority · 2: medium priority · 3: high priority. "
@@ -62,18 +51,29 @@ def _init_target_widgets() -> None:
 
 def load_case_study() -> None:
     """Button callback: fill stages 1 and 2 with the thesis case study (spec §3.6)."""
-    st.session_state["k.study_name"] = CASE_STUDY_NAME
-    for key, (lo, hi) in CASE_STUDY_TARGETS.items():
-        st.session_state[f"k.t.{key}.min"] = lo
-        st.session_state[f"k.t.{key}.max"] = hi
-    st.session_state["k.t.extra"] = list(CASE_STUDY_EXTRA)
-    for key, (lo, hi, val) in CASE_STUDY_EXTRA.items():
-        st.session_state[f"k.t.{key}.min"] = lo
-        st.session_state[f"k.t.{key}.max"] = hi
-        st.session_state[f"k.t.{key}.val"] = val
-    for dim, p in CASE_STUDY_PRIORITIES.items():
+    from bevtarget.targeting.casestudy import CASE_STUDY_NAME, CASE_STUDY_PRIORITIES, CASE_STUDY_TARGETS
+
+    targets_to_widgets(CASE_STUDY_NAME, CASE_STUDY_TARGETS)
+    for dim, p in CASE_STUDY_PRIORITIES.as_dict().items():
         st.session_state[f"k.p.{dim}"] = p
     st.session_state["k.replace_study"] = True
+
+
+def targets_to_widgets(name: str, targets: Any) -> None:
+    """Put a study's name and targets into the stage 1 fields (used when a saved study is opened)."""
+    st.session_state["k.study_name"] = name
+    panel = {t.key for t in _panel_targets()}
+    for key in panel:
+        st.session_state[f"k.t.{key}.min"] = None
+        st.session_state[f"k.t.{key}.max"] = None
+    extra = []
+    for t in targets:
+        st.session_state[f"k.t.{t.key}.min"] = t.min_value
+        st.session_state[f"k.t.{t.key}.max"] = t.max_value
+        if t.key not in panel:
+            extra.append(t.key)
+            st.session_state[f"k.t.{t.key}.val"] = t.stage == "validation"
+    st.session_state["k.t.extra"] = extra
 
 
 def reset_panel() -> None:
@@ -129,7 +129,8 @@ def stage_targets(db_path: Any) -> None:
               help="Mass 2300-2400 kg, 0-100 km/h ≤ 3.5 s, WLTC range ≥ 500 km, Cx ≤ 0.314 (checked at validation); "
                    "priorities range 3, performance 1 (thesis §3.6)")
     b2.button("Thesis panel defaults", key="btn_panel_defaults", on_click=reset_panel)
-    st.text_input("Study name (names the study folder and its Excel workbook)", key="k.study_name", max_chars=80)
+    st.text_input("Study name (the thesis's “Architecture name”: names the study folder and its Excel workbook)",
+                  key="k.study_name", max_chars=80)
     h0, h1, h2 = st.columns([3, 2, 2])
     h0.caption("Target")
     h1.caption("Min")
@@ -278,7 +279,11 @@ def stage_priorities(db_path: Any) -> None:
     show_sections(pr.kept, secs, key="k.sec2", styler=styler, extra_first=extra)
     dims = [DIMENSIONS[d][0] for d in ("performance", "range", "price")]
     if all(d in pr.table.columns for d in dims):
-        st.plotly_chart(plots.architectures_3d(pr.table, pr.codes, dims), width="stretch", key="plot3d")
+        try:
+            bg = services.load_database(db_path).frame
+        except InputError:
+            bg = None
+        st.plotly_chart(plots.architectures_3d(pr.table, pr.codes, dims, background=bg), width="stretch", key="plot3d")
     st.download_button("Download the shortlist (CSV)", pr.kept.to_csv(index=False).encode(),
                        file_name=f"{fl.study.name}_shortlist.csv", mime="text/csv", key="dl_shortlist")
     st.button("Continue to 3. Architecture choice →", key="next_priorities", on_click=ui.go_to,

@@ -91,6 +91,10 @@ def _do_validate() -> None:
             fl.rule_check = rule_based(fl.optimized_from, fl.applied_changes_pct, sensitivity=sens,
                                        coupled=bool(st.session_state.get("k.sens.coupled", True)),
                                        workers=_workers())
+            from bevtarget.app.pages_design import record
+
+            record(fl.study, "rule_based", fl.rule_check,
+                   f"mean reliability {100 * fl.rule_check.mean_reliability:.2f} %")
         bar.progress(1.0, text="done")
         box.update(label="Validation done", state="complete", expanded=False)
 

@@ -27,19 +27,29 @@ def _label(key: str) -> str:
     return label(key)
 
 
-def architectures_3d(table: pd.DataFrame, kept_codes: Iterable[str], dims: Sequence[str]) -> go.Figure:
+def architectures_3d(table: pd.DataFrame, kept_codes: Iterable[str], dims: Sequence[str],
+                     background: pd.DataFrame | None = None) -> go.Figure:
     """The research matches on the three priority dimensions; the kept ones highlighted.
 
-    ``dims`` are the three database columns (performance, range, price) in that order.
+    ``dims`` are the three database columns (performance, range, price) in that order;
+    ``background`` (the whole database) is drawn faintly behind them when given.
     """
     kept = set(str(c) for c in kept_codes)
     df = table.copy()
     df["code"] = df["code"].astype(str)
     is_kept = df["code"].isin(kept)
     fig = go.Figure()
-    for mask, name, color, size in ((~is_kept, "not kept", OTHER_COLOR, 4), (is_kept, "kept (shortlist)",
-                                                                                 KEPT_COLOR, 6)):
-        d = df[mask]
+    layers = [(~is_kept, "meets the targets, not kept", OTHER_COLOR, 4), (is_kept, "kept (shortlist)", KEPT_COLOR, 6)]
+    if background is not None and len(background):
+        bg = background.copy()
+        bg["code"] = bg["code"].astype(str)
+        bg = bg[~bg["code"].isin(set(df["code"]))]
+        df = pd.concat([df, bg], ignore_index=True)
+        is_bg = pd.Series([False] * (len(df) - len(bg)) + [True] * len(bg))
+        layers = [(is_bg, "other architectures of the database", "#d9d9d9", 2),
+                  *((pd.concat([m, pd.Series([False] * len(bg))], ignore_index=True), n, c, sz) for m, n, c, sz in layers)]
+    for mask, name, color, size in layers:
+        d = df[mask.to_numpy()]
         if d.empty:
             continue
         fig.add_trace(go.Scatter3d(

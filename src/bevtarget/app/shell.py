@@ -72,6 +72,12 @@ def _sidebar_database() -> None:
 
 def _sidebar_study() -> None:
     fl = ui.flow()
+    saved = [n for n in services.existing_studies() if fl.study is None or n != fl.study.name]
+    if saved:
+        with st.expander("Open a saved study"):
+            ui.valid_options("k.open_study", saved)
+            st.selectbox("Study", saved, key="k.open_study")
+            st.button("Open it", key="btn_open_study", on_click=open_study, args=(db_path(),))
     if fl.study is None:
         return
     st.subheader("Study")
@@ -80,6 +86,43 @@ def _sidebar_study() -> None:
     if wb.is_file():
         st.download_button("Download the study workbook (.xlsx)", wb.read_bytes(), file_name=wb.name,
                            mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet", key="dl_study_side")
+
+
+def open_study(path: Path) -> None:
+    """Button callback: reopen a saved study and replay its stages with the same library calls."""
+    from bevtarget.app import pages_search
+    from bevtarget.app.state import Flow
+    from bevtarget.io.vehicle_folder import load_vehicle_folder
+    from bevtarget.targeting.priorities import Priorities
+    from bevtarget.targeting.study import Study, prioritize
+    from bevtarget.targeting.targets import find_architectures
+
+    name = st.session_state.get("k.open_study")
+    fl = Flow()
+    try:
+        study = Study.open(str(name), folder=services.studies_root())
+        fl.study = study
+        pages_search.targets_to_widgets(study.name, study.targets)
+        if study.research is not None:
+            db = services.load_database(path)
+            fl.research = find_architectures(db.frame, study.targets)
+            if study.priorities is not None:
+                pri = Priorities(**study.priorities["priorities"])
+                for d, p in pri.as_dict().items():
+                    st.session_state[f"k.p.{d}"] = p
+                st.session_state["k.p.method"] = study.priorities.get("method", "equal")
+                fl.priority_result = prioritize(study, db.frame, pri, method=st.session_state["k.p.method"],
+                                                db_path=path)
+        if study.choice and study.vehicle_folder is not None and study.vehicle_folder.is_dir():
+            v = load_vehicle_folder(study.vehicle_folder)
+            fl.code, fl.base_vehicle, fl.vehicle = study.choice["code"], v, v
+            st.session_state["k.choice"] = fl.code
+            st.session_state["veh_ver"] = st.session_state.get("veh_ver", 0) + 1
+        fl.messages.append(f"Opened study {study.name}; its stages were replayed on the current database.")
+    except InputError as exc:
+        fl.messages.append("The study could not be opened: " + "; ".join(exc.problems))
+    st.session_state["flow"] = fl
+    ui.go_to(fl.furthest())
 
 
 def _stage_state(stage: str) -> str:

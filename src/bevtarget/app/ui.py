@@ -35,6 +35,19 @@ def default(key: str, value: Any) -> str:
     return key
 
 
+def valid_options(key: str, options: list[Any], multi: bool = False) -> None:
+    """Drop a kept value that is no longer among a select widget's options (e.g. after a new vehicle)."""
+    if key not in st.session_state:
+        return
+    cur = st.session_state[key]
+    if multi:
+        keep = [c for c in (cur or []) if c in options]
+        if keep != list(cur or []):
+            st.session_state[key] = keep
+    elif cur not in options:
+        st.session_state[key] = options[0] if options else None
+
+
 def flow() -> Flow:
     if "flow" not in st.session_state:
         st.session_state["flow"] = Flow()

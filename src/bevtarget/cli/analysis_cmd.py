@@ -186,7 +186,8 @@ def register(app: typer.Typer) -> None:
             var[k] = [_pct(x, f"--vary {k}") for x in _split(v)]
         res = univariate(vs, _split(params) or None, variations=var or None, outputs=_split(outputs) or None,
                          coupled=not decoupled, workers=workers, scheduler=scheduler, progress=_progress(as_json))
-        _write(res, out, study, "sensitivity", "sensitivity_" + "_".join(res.vehicles)[:60],
+        stem = "sensitivity_" + ("thesis_reference" if reference and not vehicles else "_".join(res.vehicles)[:50])
+        _write(res, out, study, "sensitivity", stem,
                f"univariate sensitivity of {', '.join(res.vehicles)}", as_json)
         if as_json:
             print_json(res.to_json_dict())

@@ -51,13 +51,18 @@ _TARGET_RE = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(<=|>=|==|=|<|>)\s*([-+]?[\d.]
 class Target:
     """``key op value``: a status figure (or a design parameter's absolute value) and a bound.
 
-    ``op`` is ``>=``, ``<=`` or ``==`` (``==`` is met within ``tolerance``, in the key's unit).
+    ``op`` is ``>=``, ``<=`` or ``==``; ``==`` is met within ``tolerance`` (the key's unit;
+    default 1e-4 x |value|).
     """
 
     key: str
     op: str
     value: float
-    tolerance: float = 0.0
+    tolerance: float | None = None
+
+    @property
+    def tol(self) -> float:
+        return self.tolerance if self.tolerance is not None else 1e-4 * max(abs(self.value), 1e-9)
 
     @property
     def is_parameter(self) -> bool:
@@ -71,7 +76,15 @@ class Target:
             return x - self.value
         if self.op == "<=":
             return self.value - x
-        return self.tolerance - abs(x - self.value)
+        return self.tol - abs(x - self.value)
+
+    def constraint_margins(self, x: float | None) -> list[float]:
+        """Smooth margins for an optimizer (``==`` as two one-sided bounds)."""
+        if self.op != "==":
+            return [self.margin(x)]
+        if x is None or not math.isfinite(x):
+            return [-math.inf, -math.inf]
+        return [x - self.value + self.tol, self.value + self.tol - x]
 
     def scale(self) -> float:
         return max(abs(self.value), 1e-9)
@@ -178,6 +191,16 @@ class _Evaluator:
         vals, _ = self(x)
         return np.array([t.margin(vals[t.key]) for t in self.targets])
 
+    def constraint_margins(self, x: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        """(smooth margins, their scales) for the optimizer."""
+        vals, _ = self(x)
+        m, sc = [], []
+        for t in self.targets:
+            for v in t.constraint_margins(vals[t.key]):
+                m.append(v)
+                sc.append(t.scale())
+        return np.array(m), np.array(sc)
+
 
 def _bounds(vehicle: Vehicle, free: Sequence[str] | Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
     out: dict[str, tuple[float, float]] = {}
@@ -202,6 +225,27 @@ def _solve_1d(ev: _Evaluator, lo: float, hi: float, integer: bool, xtol: float) 
 
     def m(x: float) -> float:
         return float(ev.margins([x])[0])
+
+    t = ev.targets[0]
+    if t.op == "==":
+        def d(x: float) -> float:
+            vals, _ = ev([x])
+            v = vals[t.key]
+            return v - t.value if math.isfinite(v) else math.nan
+
+        d0 = d(0.0)
+        if math.isfinite(d0) and abs(d0) <= t.tol:
+            return 0.0, True, "the baseline already meets the target"
+        roots = []
+        for side in (hi, lo):
+            ds = d(side) if side != 0.0 else math.nan
+            if math.isfinite(d0) and math.isfinite(ds) and d0 * ds <= 0:
+                roots.append(brentq(d, 0.0, side, xtol=xtol, maxiter=60))
+        if not roots:
+            best = min((lo, hi), key=lambda x: abs(d(x)) if math.isfinite(d(x)) else math.inf)
+            return best, False, "the target value is not reached anywhere within the bounds; the closest bound is shown"
+        x = min(roots, key=abs)
+        return x, m(x) >= 0, "root found by Brent's method"
 
     m0 = m(0.0)
     if m0 >= 0:
@@ -235,6 +279,9 @@ def _solve_1d(ev: _Evaluator, lo: float, hi: float, integer: bool, xtol: float) 
     return x, True, "root found by Brent's method"
 
 
+_FEAS_MARGIN = 1e-7  # relative margin asked of the optimizer so that its answer lands inside the targets
+
+
 def _integer_values(ev: _Evaluator, i: int, lo: float, hi: float) -> list[float]:
     """Relative changes of the whole counts of integer parameter ``i`` within [lo, hi]."""
     base = float(base_value(get_parameter(ev.free[i]), ev.v))
@@ -256,13 +303,13 @@ def _solve_continuous(ev: _Evaluator, x_fixed: np.ndarray, cont: list[int], boun
         return x
 
     def cons(u: np.ndarray) -> np.ndarray:
-        mm = ev.margins(full(u))
-        return np.where(np.isfinite(mm), mm, -1e3) / scales
+        mm, sc = ev.constraint_margins(full(u))
+        return np.where(np.isfinite(mm), mm, -1e3) / sc
 
     lb = np.array([bounds[i][0] for i in cont]) / s[cont]
     ub = np.array([bounds[i][1] for i in cont]) / s[cont]
     res = minimize(lambda u: float(np.dot(u, u)), np.zeros(len(cont)), method="COBYQA", bounds=Bounds(lb, ub),
-                   constraints=[NonlinearConstraint(cons, 0.0, np.inf)],
+                   constraints=[NonlinearConstraint(cons, _FEAS_MARGIN, np.inf)],
                    options={"maxfev": max_evaluations, "initial_tr_radius": 0.3,
                             "final_tr_radius": max(xtol / float(s.max()), 1e-6)})
     x = full(np.clip(res.x, lb, ub))

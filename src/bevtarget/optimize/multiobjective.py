@@ -31,7 +31,7 @@ import pandas as pd
 from bevtarget.errors import InputError
 from bevtarget.optimize.inverse import Target, parse_target
 from bevtarget.procedures.status import FIGURE_LABELS
-from bevtarget.sensitivity.evaluate import Progress, figure_label, run_jobs, procedures_for
+from bevtarget.sensitivity.evaluate import Progress, figure_label, procedures_for, run_jobs
 from bevtarget.sensitivity.parameters import (
     apply_changes,
     base_value,

@@ -7,9 +7,9 @@ Every result object of ``bevtarget.sensitivity`` and ``bevtarget.optimize`` beco
 * ``<stem>.json``: its machine-readable twin (``to_json_dict``),
 * ``<stem>.png`` (and more PNGs where a result has several plots).
 
-:func:`save_to_study` writes them into ``<study folder>/analysis/`` and records the run in
-the study's log (``Study.add_log`` + ``Study.save``), so the study workbook keeps the
-history of every analysis.
+:func:`save_to_study` writes them into ``<study folder>/analysis/``, records the main
+table as a sheet of the study workbook (``Study.record_result``) and the run in the
+study's log, so the study keeps every analysis.
 """
 
 from __future__ import annotations
@@ -80,7 +80,8 @@ def _plots(result: Any, out: Path, stem: str) -> list[Path]:
     if name == "UnivariateResult":
         files = [result.plot_heatmap(out / f"{stem}.png")]
         if len(result.vehicles) > 1:
-            files += [result.plot_heatmap(out / f"{stem}_{_safe(v)}.png", v) for v in result.vehicles]
+            files += [result.plot_heatmap(out / f"{stem}_{k + 1}_{_safe(v)[:30]}.png", v)
+                      for k, v in enumerate(result.vehicles)]
         return files
     if hasattr(result, "plot"):
         return [result.plot(out / f"{stem}.png")]
@@ -166,8 +167,11 @@ def save_to_study(study: Any, kind: str, result: Any, *, stem: str | None = None
     files = write_result(result, out, stem or kind)
     rel = [str(p.relative_to(st.folder)) for p in files]
     st.add_log(kind, (summary + "; " if summary else "") + "wrote " + ", ".join(rel))
-    analyses = getattr(st, "analyses", None)
-    if isinstance(analyses, list):
-        analyses.append({"kind": kind, "files": rel, "summary": summary})
+    # the main table also becomes a sheet of the study workbook (and of its JSON twin)
+    sheets = result_sheets(result)
+    main = next(iter(sheets.values()))
+    if not isinstance(main.index, pd.RangeIndex):
+        main = main.reset_index()
+    st.record_result((stem or kind)[:31], main, [summary or f"{kind}: see {', '.join(rel)}"], save=False)
     st.save()
     return files

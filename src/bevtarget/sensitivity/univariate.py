@@ -34,8 +34,8 @@ from bevtarget.sensitivity.evaluate import (
     default_outputs,
     figure_label,
     figure_procedures,
-    run_jobs,
     procedures_for,
+    run_jobs,
 )
 from bevtarget.sensitivity.parameters import get_parameter, not_applicable, resolve_parameters
 from bevtarget.vehicle.load import load_vehicle
