@@ -228,8 +228,9 @@ def test_case_study_through_all_six_stages(app_env: Path) -> None:
     val = flow(at).validation
     checks = {c.key: c for c in val.checks}
     assert checks["drag_coefficient"].met and checks["drag_coefficient"].value <= CX_TARGET + 1e-9
-    assert set(checks) == {"curb_mass_kg", "t_0_100kmh_s", "wltc_range_km", "wltc_consumption_battery_wh_per_km",
-                           "drag_coefficient"}
+    from bevtarget.targeting.casestudy import CASE_STUDY_TARGETS
+
+    assert set(checks) == set(CASE_STUDY_TARGETS.keys) and val.all_met
     rep = flow(at).rule_check
     # a 5 % Cx change predicted from the vehicle's own sensitivity curve: the thesis reports 99.21 % mean
     # reliability for eight changes (spec §3.5.1); one change must do at least as well as 99 %

@@ -57,12 +57,18 @@ def map_unordered(
             yield i, fn(x)
         return
     chunks = _chunks(items, chunk_size)
-    with ProcessPoolExecutor(max_workers=n) as ex:
+    ex = ProcessPoolExecutor(max_workers=n)
+    finished = False
+    try:
         pending = {ex.submit(_run_chunk, fn, s, c) for s, c in chunks}
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 yield from fut.result()
+        finished = True
+    finally:
+        # on an early stop (Ctrl-C, an error, the caller leaving the loop) drop the queued jobs
+        ex.shutdown(wait=finished, cancel_futures=not finished)
 
 
 def _map_dask(fn: Callable[[Any], Any], items: list[Any], scheduler: str, chunk_size: int) -> Iterator[tuple[int, Any]]:
