@@ -99,3 +99,9 @@ def test_status_table_batch_matches_single_runs():
     single = run_status(heavy, ["wltc"]).figures["wltc_consumption_battery_wh_per_km"]
     assert df.loc[1, "wltc_consumption_battery_wh_per_km"] == pytest.approx(single, rel=1e-12)
     assert df.loc[1, "wltc_consumption_battery_wh_per_km"] > df.loc[0, "wltc_consumption_battery_wh_per_km"]
+
+
+def test_status_reports_progress_per_procedure():
+    seen = []
+    run_status("sedan", ["wltc", "top_speed"], on_progress=lambda d, t, n: seen.append((d, t, n)))
+    assert seen == [(0, 2, "wltc"), (1, 2, "top_speed"), (2, 2, "done")]

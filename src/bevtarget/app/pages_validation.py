@@ -75,7 +75,11 @@ def _do_validate() -> None:
     with ui.user_errors("Validation"), st.status("Validating the vehicle", expanded=True) as box:
         bar = st.progress(0.0, text="Running the full status (WLTC, 150 km/h, acceleration, elasticity, top speed, "
                                     "gradeability, charging, power limits)…")
-        res = validate_study(fl.study)
+        def _progress(done: int, total: int, name: str) -> None:
+            bar.progress(0.6 * done / max(total, 1),
+                         text=f"Status: {name.replace('_', ' ')} ({done + 1 if done < total else total} of {total})")
+
+        res = validate_study(fl.study, on_progress=_progress)
         fl.validation = res
         fl.rule_check = None
         bar.progress(0.6, text=f"{len(res.checks)} targets checked; status, traces and plots written to "

@@ -7,6 +7,7 @@ Procedures are registered explicitly in ``PROCEDURES`` (name -> module with ``ru
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import ModuleType
 from typing import Any
@@ -147,8 +148,13 @@ def static_figures(cv: CompiledVehicle) -> dict[str, float]:
 
 
 def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None = None,
-               settings: dict[str, Any] | None = None) -> Status:
-    """Run the chosen procedures (default: all) and merge their figures."""
+               settings: dict[str, Any] | None = None,
+               on_progress: Callable[[int, int, str], None] | None = None) -> Status:
+    """Run the chosen procedures (default: all) and merge their figures.
+
+    ``on_progress(done, total, name)`` is called before each procedure and once at the end
+    (``done == total``), for progress bars.
+    """
     cv = as_compiled(vehicle)
     names = list(PROCEDURES) if tests is None else list(tests)
     unknown = [n for n in names if n not in PROCEDURES]
@@ -163,7 +169,9 @@ def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None
     reasons: dict[str, str] = {}
     results: dict[str, Result] = {}
     info: dict[str, Any] = {}
-    for n in names:
+    for i, n in enumerate(names):
+        if on_progress is not None:
+            on_progress(i, len(names), n)
         mod = PROCEDURES[n]
         res = mod.run(cv, settings=settings.get(n, mod.Settings()))
         results[n] = res
@@ -173,4 +181,6 @@ def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None
             if isinstance(v, str | int | float | dict):
                 info[f"{n}.{k}"] = v
     figures["energy_audit_max_rel_error"] = max((r.max_audit_error for r in results.values()), default=0.0)
+    if on_progress is not None:
+        on_progress(len(names), len(names), "done")
     return Status(cv.name, figures, reasons, results, info)

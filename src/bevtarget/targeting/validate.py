@@ -14,6 +14,7 @@ much, negative = missed by that much.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -137,7 +138,8 @@ def check_targets(targets: Targets, values: dict[str, float | None],
 
 def validate_vehicle(vehicle: Vehicle | str | Path, targets: Targets, out_dir: str | Path | None = None,
                      extra_values: dict[str, float] | None = None, extra_notes: dict[str, str] | None = None,
-                     plots: bool = True) -> ValidationResult:
+                     plots: bool = True, on_progress: Callable[[int, int, str], None] | None = None
+                     ) -> ValidationResult:
     """Simulate ``vehicle`` (full status), check ``targets``, write status, traces and plots.
 
     Parameters
@@ -155,9 +157,11 @@ def validate_vehicle(vehicle: Vehicle | str | Path, targets: Targets, out_dir: s
         Notes shown beside those keys' checks.
     plots : bool
         Write the trace plots (WLTC and acceleration run).
+    on_progress : callable, optional
+        ``on_progress(done, total, procedure)`` per status procedure (see ``run_status``).
     """
     v = load_vehicle(vehicle)
-    status = run_status(v)
+    status = run_status(v, on_progress=on_progress)
     values: dict[str, float | None] = dict(vehicle_values(v))
     values.update({k: f for k, f in status.figures.items()})
     values.update(extra_values or {})
@@ -193,7 +197,8 @@ def validate_vehicle(vehicle: Vehicle | str | Path, targets: Targets, out_dir: s
 
 
 def validate_study(study: Any, vehicle: Vehicle | str | Path | None = None,
-                   out_dir: str | Path | None = None) -> ValidationResult:
+                   out_dir: str | Path | None = None,
+                   on_progress: Callable[[int, int, str], None] | None = None) -> ValidationResult:
     """Stage 4: validate the study's (edited) vehicle folder against all its targets; record and save.
 
     Parameters
@@ -222,7 +227,8 @@ def validate_study(study: Any, vehicle: Vehicle | str | Path | None = None,
             notes["cost_usd"] = f"catalog cost of architecture {study.choice['code']} (edits are not costed)"
         except (ImportError, KeyError, InputError):
             pass
-    res = validate_vehicle(vehicle, study.targets, out_dir or study.validation_dir, extra, notes)
+    res = validate_vehicle(vehicle, study.targets, out_dir or study.validation_dir, extra, notes,
+                           on_progress=on_progress)
     rec = res.to_json_dict()
     rec["time"] = _now()
     rec["vehicle_ref"] = str(vehicle) if not isinstance(vehicle, Vehicle) else vehicle.name
