@@ -78,6 +78,11 @@ def test_gradeability(sedan):
     assert 0 < f["max_hold_grade_pct"] < f["max_launch_grade_pct"]
     # launch grade cannot exceed the friction limit tan(theta) <= mu (AWD)
     assert f["max_launch_grade_pct"] / 100 < sedan.p[L.AX_F + L.A_MU]
+    # the hold grade is the edge: held just below it, not held 1 % grade above
+    g = f["max_hold_grade_pct"] / 100
+    assert gradeability.hold_margin(sedan, g - 0.002, gradeability.Settings())[0] > 0
+    m, why = gradeability.hold_margin(sedan, g + 0.01, gradeability.Settings())
+    assert m < 0 and why == r.info["hold_limited_by"]
 
 
 def test_status_subset_and_unknown_test():

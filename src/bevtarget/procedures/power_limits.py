@@ -22,7 +22,7 @@ class Settings:
     soc_start: float = 0.5
     window_s: float = 3.0
     duration_s: float = 15.0
-    dt_s: float = 0.01
+    dt_s: float = 0.02  # 3-s windows: 150 steps each
 
 
 def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
