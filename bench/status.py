@@ -1,7 +1,9 @@
 """Benchmark: one full status of the example sedan and one WLTC run, warm, on one core.
 
 Prints a per-procedure breakdown and, on the last line, one JSON object with
-``status_ms`` and ``wltc_ms`` (medians of repeated warm runs), ``first_call_s`` (the
+``status_ms`` and ``wltc_ms`` (medians of repeated warm runs), ``machine_reference_ms`` (a
+fixed numpy sort timed in the same run, so runs on a noisy machine can be compared through
+``status_over_reference``), ``speedup_vs_thesis_simulink`` (25 min per status), ``first_call_s`` (the
 first status in this process: numba loading its on-disk cache, or compiling when the
 cache is cold) and ``cold_compile_s`` (the same in a subprocess with an empty numba
 cache directory, i.e. a true compile).
@@ -56,6 +58,11 @@ def main() -> None:
     status_ms = _median_ms(lambda: run_status(cv), args.repeat)
     wltc_ms = _median_ms(lambda: wltc.run(cv), args.repeat * 3)
     compile_ms = _median_ms(lambda: as_compiled("sedan"), 10)
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    data = rng.random(200_000)
+    ref_ms = _median_ms(lambda: np.sort(data), 20)  # machine-speed reference measured in the same run
     print("procedure             median [ms]")
     for n, v in per.items():
         print(f"  {n:20s} {v:8.2f}")
@@ -63,6 +70,8 @@ def main() -> None:
     print(json.dumps({"status_ms": round(status_ms, 2), "wltc_ms": round(wltc_ms, 3),
                       "vehicle_compile_ms": round(compile_ms, 2), "first_call_s": round(first, 2),
                       "cold_compile_s": round(cold, 2), "per_procedure_ms": {k: round(v, 2) for k, v in per.items()},
+                      "machine_reference_ms": round(ref_ms, 3), "status_over_reference": round(status_ms / ref_ms, 2),
+                      "speedup_vs_thesis_simulink": round(25 * 60 * 1000 / status_ms),  # thesis: ~25 min/status
                       "cores": 1}))
 
 
