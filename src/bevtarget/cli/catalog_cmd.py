@@ -15,6 +15,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from bevtarget.cli.common import console, print_json, user_errors
+from bevtarget.cli.common import fmt_value as _fmt
 
 catalog_app = typer.Typer(help="The component catalog: battery packs and cells, bodies, aero, wheels, "
                           "motors, inverters, transmissions (with units and sources).", no_args_is_help=True)
@@ -79,21 +80,6 @@ def unit_of(name: str) -> str:
     return "-"
 
 
-def _fmt(v: Any) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, bool):
-        return str(v)
-    if isinstance(v, float):
-        a = abs(v)
-        if a >= 1000:
-            return f"{v:,.0f}"
-        if a >= 100:
-            return f"{v:.1f}"
-        if a >= 1:
-            return f"{v:.3g}" if a < 10 else f"{v:.2f}"
-        return f"{v:.4g}"
-    return str(v)
 
 
 def _flatten(d: Any, prefix: str = "") -> dict[str, Any]:

@@ -37,6 +37,30 @@ def user_errors(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+def fmt_value(v: Any) -> str:
+    """A number for a table: thousands separators for large values, 3 significant figures for
+    small ones, "—" for missing, yes/no for booleans."""
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return f"{v:,}" if abs(v) >= 10000 else str(v)
+    if not isinstance(v, float):
+        try:
+            v = float(v)
+        except (TypeError, ValueError):
+            return str(v)
+    a = abs(v)
+    if a >= 1000:
+        return f"{v:,.0f}"
+    if a >= 100:
+        return f"{v:.1f}"
+    if a >= 1:
+        return f"{v:.2f}"
+    return f"{v:.3f}" if a >= 1e-3 or a == 0 else f"{v:.2e}"
+
+
 def _clean(o: Any) -> Any:
     if isinstance(o, float) and (math.isnan(o) or math.isinf(o)):
         return None

@@ -10,20 +10,8 @@ from rich.markup import escape
 from rich.table import Table
 
 from bevtarget.cli.common import console, print_json, user_errors
+from bevtarget.cli.common import fmt_value as _fmt
 from bevtarget.procedures.status import PROCEDURES, run_status
-
-
-def _fmt(v: float | None) -> str:
-    if v is None:
-        return "—"
-    a = abs(v)
-    if a >= 1000:
-        return f"{v:,.0f}"
-    if a >= 100:
-        return f"{v:.1f}"
-    if a >= 1:
-        return f"{v:.2f}"
-    return f"{v:.3f}" if a >= 1e-3 else f"{v:.2e}"
 
 
 def register(app: typer.Typer) -> None:

@@ -17,6 +17,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from bevtarget.cli.common import console, err_console, print_json, user_errors
+from bevtarget.cli.common import fmt_value as _fmt
 from bevtarget.errors import InputError
 
 _DB_HELP = "Architecture database file (default: $BEVTARGET_HOME/architectures.duckdb; built on first use)"
@@ -25,23 +26,6 @@ _SECTION_STYLE = {"ids": "bold white on grey23", "params": "bold black on dark_s
                   "results": "bold black on light_goldenrod2", "misc": "bold"}
 
 
-def _fmt(v: Any) -> str:
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "—"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        a = abs(v)
-        if a >= 1000:
-            return f"{v:,.0f}"
-        if a >= 100:
-            return f"{v:.1f}"
-        if a >= 1:
-            return f"{v:.2f}"
-        return f"{v:.3f}" if a >= 1e-3 or a == 0 else f"{v:.2e}"
-    return str(v)
 
 
 def _load(db: Path | None) -> tuple[Any, str | None]:

@@ -12,6 +12,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 from bevtarget.sim.run import Trace  # noqa: E402
 
 
+def save_figure(fig: plt.Figure, path: Path | str, dpi: int = 120) -> Path:
+    """Lay out, write as PNG (folders created) and close a matplotlib figure; returns the path."""
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def plot_drive_trace(tr: Trace, path: Path, title: str) -> Path:
     """Speed, torque split, battery current/voltage/SoC/temperature and losses of one run."""
     t = tr["time_s"]
@@ -62,8 +72,4 @@ def plot_drive_trace(tr: Trace, path: Path, title: str) -> Path:
     for a in ax.flat:
         a.grid(alpha=0.3)
     fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=110)

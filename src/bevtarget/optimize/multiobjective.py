@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from bevtarget.errors import InputError
+from bevtarget.io.plots import save_figure
 from bevtarget.optimize.inverse import Target, parse_target
 from bevtarget.procedures.status import FIGURE_LABELS
 from bevtarget.sensitivity.evaluate import Progress, figure_label, procedures_for, run_jobs
@@ -190,12 +191,7 @@ class ParetoResult:
             ax.set_ylabel(_label(o2))
             ax.legend(fontsize=8)
         ax.set_title(f"NSGA-II, {self.pop_size} x {self.n_gen} generations, seed {self.seed}", fontsize=9)
-        fig.tight_layout()
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return save_figure(fig, path, dpi=120)
 
 
 def _label(key: str) -> str:

@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from bevtarget.errors import InputError
+from bevtarget.io.plots import save_figure
 from bevtarget.procedures.status import run_status
 from bevtarget.sensitivity.evaluate import ProgressArg, figure_label
 from bevtarget.sensitivity.parameters import apply_changes, get_parameter
@@ -260,12 +261,7 @@ class RuleBasedReport:
         ax.tick_params(axis="y", labelsize=7)
         ax.set_xlabel("Reliability 1 - |rule - simulated| / simulated [%]")
         ax.set_title(f"Rule based vs simulated, {self.vehicle}: mean {100 * self.mean_reliability:.2f} %", fontsize=9)
-        fig.tight_layout()
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return save_figure(fig, path, dpi=120)
 
 
 def rule_based(vehicle: Vehicle | str, changes_pct: Mapping[str, float], *,

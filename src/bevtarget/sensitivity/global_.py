@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from bevtarget.errors import InputError
+from bevtarget.io.plots import save_figure
 from bevtarget.sensitivity.evaluate import ProgressArg, VehicleModel, figure_label
 from bevtarget.sensitivity.parameters import get_parameter, not_applicable, resolve_parameters
 from bevtarget.vehicle.load import load_vehicle
@@ -143,12 +144,7 @@ class SobolResult:
             ax.axhline(0, color="k", lw=0.5)
         axes[0, 0].legend(fontsize=8)
         fig.suptitle(f"Sobol indices, N = {self.n_base} ({self.n_evaluations} evaluations)", fontsize=10)
-        fig.tight_layout()
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return save_figure(fig, path, dpi=120)
 
 
 def _valid_column(y: np.ndarray, name: str, notes: list[str]) -> bool:
@@ -272,12 +268,7 @@ class MorrisResult:
             ax.set_ylabel("σ [figure unit]")
             ax.set_title(figure_label(out), fontsize=9)
         fig.suptitle(f"Morris screening, {self.trajectories} trajectories", fontsize=10)
-        fig.tight_layout()
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return save_figure(fig, path, dpi=120)
 
 
 def morris_screening(model: Model, problem: Problem, trajectories: int = 10, *, num_levels: int = 4, seed: int = 0,

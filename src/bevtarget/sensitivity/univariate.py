@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from bevtarget.errors import InputError
+from bevtarget.io.plots import save_figure
 from bevtarget.procedures.status import run_status
 from bevtarget.sensitivity.evaluate import (
     ProgressArg,
@@ -223,12 +224,7 @@ class UnivariateResult:
         who = vehicle or (self.vehicles[0] if len(self.vehicles) == 1 else "mean of " + ", ".join(self.vehicles))
         ax.set_title(f"Sensitivity [% / %], {who}" + (" (coupled)" if self.coupled else " (decoupled)"), fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.6, label="figure change % / parameter change %")
-        fig.tight_layout()
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=130)
-        plt.close(fig)
-        return path
+        return save_figure(fig, path, dpi=130)
 
     def to_json_dict(self) -> dict[str, Any]:
         who = [MEAN] if len(self.vehicles) > 1 else []
