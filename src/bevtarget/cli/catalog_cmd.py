@@ -14,6 +14,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
+from bevtarget.architecture import PARAMETER_LABELS
 from bevtarget.cli.common import console, print_json, user_errors
 from bevtarget.cli.common import fmt_value as _fmt
 
@@ -31,41 +32,6 @@ _UNITS: list[tuple[str, str]] = [
     ("_w", "W"), ("_v", "V"), ("_a", "A"), ("_s", "s"), ("_c", "°C"), ("_m", "m"),
 ]
 
-PARAMETER_LABELS: dict[str, str] = {
-    "usable_energy_kwh": "Usable battery energy (UBE) [kWh]",
-    "nominal_energy_kwh": "Nominal battery energy [kWh]",
-    "cells_series": "Cells in series [-]",
-    "cells_parallel": "Cells in parallel [-]",
-    "pack_nominal_voltage_v": "Pack nominal voltage [V]",
-    "non_powertrain_mass_kg": "Non-powertrain mass [kg]",
-    "pack_mass_kg": "Pack mass [kg]",
-    "motors_mass_kg": "Motors mass [kg]",
-    "inverters_mass_kg": "Inverters mass [kg]",
-    "transmissions_mass_kg": "Transmissions mass [kg]",
-    "curb_mass_kg": "Curb mass [kg]",
-    "frontal_area_m2": "Frontal area [m²]",
-    "drag_coefficient": "Cx [-]",
-    "rolling_radius_front_m": "Front rolling radius [m]",
-    "rolling_radius_rear_m": "Rear rolling radius [m]",
-    "rolling_resistance_kg_per_t": "Tire rolling resistance [kg/t]",
-    "friction_coefficient": "Tire μ [-]",
-    "aux_load_w": "Auxiliary consumption [W]",
-    "gear_ratio_front": "Front gear ratio [-]",
-    "gear_ratio_rear": "Rear gear ratio [-]",
-    "peak_torque_front_nm": "Front peak motor torque [N·m]",
-    "peak_torque_rear_nm": "Rear peak motor torque [N·m]",
-    "peak_power_front_w": "Front peak motor power [W]",
-    "peak_power_rear_w": "Rear peak motor power [W]",
-    "peak_power_total_w": "Total peak motor power [W]",
-    "front_torque_share": "Front torque share (fixed split) [-]",
-    "body_cost_usd": "Body (glider) cost [USD]",
-    "battery_cost_usd": "Battery cost [USD]",
-    "motors_cost_usd": "Motors cost [USD]",
-    "inverters_cost_usd": "Inverters cost [USD]",
-    "transmissions_cost_usd": "Transmissions cost [USD]",
-    "powertrain_cost_usd": "Powertrain cost [USD]",
-    "cost_usd": "Architecture cost [USD]",
-}
 
 
 SCHEMA_DEFAULT = "default of the vehicle schema (bevtarget.vehicle.schema; see docs/MODEL.md)"

@@ -18,6 +18,7 @@ from typing import Any
 
 import pandas as pd
 
+from bevtarget.architecture import PARAMETER_LABELS as ARCH_PARAMETER_LABELS
 from bevtarget.database import store
 from bevtarget.database.query import _path, reasons_of
 from bevtarget.errors import InputError
@@ -42,8 +43,8 @@ CODE_LABELS: dict[str, str] = {
     "n_mtr_front": "# of front MTR",
     "n_mtr_rear": "# of rear MTR",
 }
-# thesis Table 12 "main parameters" in its order, then the other parameters, with units
-PARAMETER_LABELS: dict[str, str] = {
+# thesis Table 12 "main parameters" in its wording and order, then the other parameters, with units
+_THESIS_WORDING: dict[str, str] = {
     "usable_energy_kwh": "UBE [kWh]",
     "curb_mass_kg": "Curb weight [kg]",
     "frontal_area_m2": "Frontal surface [m²]",
@@ -56,28 +57,9 @@ PARAMETER_LABELS: dict[str, str] = {
     "gear_ratio_front": "Front gear ratio [-]",
     "gear_ratio_rear": "Rear gear ratio [-]",
     "cost_usd": "Component cost (body + powertrain) [USD]",
-    "nominal_energy_kwh": "Nominal battery energy [kWh]",
-    "cells_series": "Cells in series [-]",
-    "cells_parallel": "Cells in parallel [-]",
-    "pack_nominal_voltage_v": "Pack nominal voltage [V]",
-    "pack_mass_kg": "Battery pack mass [kg]",
-    "non_powertrain_mass_kg": "Non-powertrain mass [kg]",
-    "motors_mass_kg": "Motors mass [kg]",
-    "inverters_mass_kg": "Inverters mass [kg]",
-    "transmissions_mass_kg": "Transmissions mass [kg]",
-    "peak_torque_front_nm": "Front peak motor torque (all motors) [N·m]",
-    "peak_torque_rear_nm": "Rear peak motor torque (all motors) [N·m]",
-    "peak_power_front_w": "Front peak motor power (all motors) [W]",
-    "peak_power_rear_w": "Rear peak motor power (all motors) [W]",
-    "peak_power_total_w": "Total peak motor power [W]",
-    "front_torque_share": "Front torque share (fixed split) [-]",
-    "body_cost_usd": "Body (glider) cost [USD]",
-    "battery_cost_usd": "Battery cost [USD]",
-    "motors_cost_usd": "Motors cost [USD]",
-    "inverters_cost_usd": "Inverters cost [USD]",
-    "transmissions_cost_usd": "Transmissions cost [USD]",
-    "powertrain_cost_usd": "Powertrain cost [USD]",
 }
+PARAMETER_LABELS: dict[str, str] = {**_THESIS_WORDING,
+                                    **{k: v for k, v in ARCH_PARAMETER_LABELS.items() if k not in _THESIS_WORDING}}
 NOTE_LABELS: dict[str, str] = {
     "status": "Status",
     "error": "Error",
@@ -102,14 +84,6 @@ def label_for(key: str) -> str:
     for table in (CODE_LABELS, PARAMETER_LABELS, FIGURE_LABELS, NOTE_LABELS):
         if key in table:
             return table[key]
-    try:
-        from bevtarget import architecture
-
-        extra = getattr(architecture, "PARAMETER_LABELS", {})
-        if key in extra:
-            return str(extra[key])
-    except ImportError:
-        pass
     for suf, unit in _UNITS:
         if key.endswith(suf):
             return f"{key[: -len(suf)].replace('_', ' ').capitalize()} [{unit}]"

@@ -27,6 +27,8 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
+from bevtarget.architecture import MAIN_PARAMETERS
+from bevtarget.architecture import PARAMETER_LABELS as _ARCH_LABELS
 from bevtarget.errors import InputError
 from bevtarget.procedures.status import FIGURE_LABELS
 
@@ -46,22 +48,7 @@ CODE_LABELS: dict[str, str] = {
 }
 
 #: Architecture parameters (thesis Table 12, "Main parameters"), with display labels.
-PARAMETER_LABELS: dict[str, str] = {
-    "usable_energy_kwh": "Usable battery energy (UBE) [kWh]",
-    "cells_series": "Cells in series [-]",
-    "cells_parallel": "Cells in parallel [-]",
-    "curb_mass_kg": "Curb mass [kg]",
-    "frontal_area_m2": "Frontal area [m²]",
-    "drag_coefficient": "Drag coefficient Cx [-]",
-    "rolling_radius_front_m": "Front rolling radius [m]",
-    "rolling_radius_rear_m": "Rear rolling radius [m]",
-    "rolling_resistance_kg_per_t": "Tire rolling resistance [kg/t]",
-    "friction_coefficient": "Tire friction coefficient [-]",
-    "aux_load_w": "Auxiliary consumption [W]",
-    "gear_ratio_front": "Front gear ratio [-]",
-    "gear_ratio_rear": "Rear gear ratio [-]",
-    "cost_usd": "Cost of the main components [USD]",
-}
+PARAMETER_LABELS: dict[str, str] = {k: _ARCH_LABELS[k] for k in MAIN_PARAMETERS}
 
 #: The results shown in the research table (thesis Table 12, "Performance and range results").
 RESULT_COLUMNS: tuple[str, ...] = (
