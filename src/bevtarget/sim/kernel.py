@@ -448,8 +448,12 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
                 stall = 0
             if (v >= stop_speed or stall * dt > 1.0) and x >= stop_dist:
                 break
-    # final sample: the state after the last step
-    tr[rec, :] = 0.0
+    # final sample: the state after the last step; the step quantities (powers, forces) hold
+    # their last value so plots do not drop to zero (integrals use the samples before it)
+    if rec > 0:
+        tr[rec, :] = tr[rec - 1, :]
+    else:
+        tr[rec, :] = 0.0
     tr[rec, C_T] = done * dt
     tr[rec, C_V] = v
     tr[rec, C_X] = x
@@ -457,10 +461,8 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     tr[rec, C_TC] = t_cell
     tr[rec, C_TMOTF] = t_mf
     tr[rec, C_TMOTR] = t_mr
+    tr[rec, C_A] = 0.0
     tr[rec, C_LIM] = -1
-    if rec > 0:
-        tr[rec, C_VB] = tr[rec - 1, C_VB]
-        tr[rec, C_VREF] = tr[rec - 1, C_VREF]
     rec += 1
     en[E_KE] = 0.5 * m_eq * v * v - ke0
     return tr[:rec], en, cnt, done
