@@ -203,3 +203,24 @@ def test_generated_motor_map_reaches_peak_efficiency():
     eta = np.where(inside, T * W / np.maximum(T * W + np.array(mp.z), 1e-9), 0)
     assert eta.max() == pytest.approx(m.peak_efficiency, abs=2e-3)
     assert (np.array(mp.z) >= 0).all()
+
+
+def test_disconnect_unit_drops_secondary_losses_and_keeps_performance():
+    """A front disconnect unit: on the WLTC the front stays open (no torque, no loss), the
+    consumption falls; at WOT it engages, so the acceleration is unchanged; the audit closes."""
+    from bevtarget.procedures import acceleration, wltc
+
+    v = load_vehicle("sedan")
+    base = compile_vehicle(v)
+    disc = compile_vehicle(with_overrides(v, {"control.disconnect_axle": "front"}))
+    w0, w1 = wltc.run(base), wltc.run(disc)
+    assert w1.figures["wltc_front_torque_share"] == 0.0
+    tr = w1.traces["wltc"]
+    open_ = tr["wheel_force_front_n"][:-1] == 0.0
+    assert open_.mean() > 0.95
+    assert (tr["motor_loss_front_w"][:-1][open_] == 0.0).all() and (tr["inverter_loss_front_w"][:-1][open_] == 0.0).all()
+    assert (w1.figures["wltc_consumption_battery_wh_per_km"]
+            < 0.97 * w0.figures["wltc_consumption_battery_wh_per_km"])
+    assert w1.max_audit_error < 1e-6
+    a0, a1 = acceleration.run(base), acceleration.run(disc)
+    assert a1.figures["t_0_100kmh_s"] == pytest.approx(a0.figures["t_0_100kmh_s"], rel=1e-3)

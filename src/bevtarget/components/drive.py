@@ -10,7 +10,8 @@ Per motor (n identical motors per axle, each with its own inverter and gear):
     P_dc   = P_elec / eta_inv  (motoring)  or  P_elec eta_inv  (generating)
     transmission loss = n P_mech - F v_wheel ; slip loss = F (v_wheel - v)
 
-An axle above its speed limit is treated as decoupled (no torque, no loss).
+An axle above its speed limit is treated as decoupled (no torque, no loss); so is an axle
+with a disconnect unit while the VCU leaves it open.
 """
 
 from __future__ import annotations
@@ -85,12 +86,13 @@ def max_wheel_force(p, a, v, temp_c, regen):
 
 
 @njit(cache=True, fastmath=True)
-def operating_point(p, a, force_n, v_wheel, loss_x, loss_y, loss_z, inv_x, inv_y, inv_z, clamp):
+def operating_point(p, a, force_n, v_wheel, loss_x, loss_y, loss_z, inv_x, inv_y, inv_z, clamp, engaged=True):
     """Motor torque (each), speed, shaft power, losses and DC power of the whole axle.
 
+    ``engaged=False`` (a disconnect unit open): no torque, no loss.
     Returns (t_m, w_m, p_mech_axle, loss_mot_axle, loss_inv_axle, p_dc_axle).
     """
-    if p[a + A_DRIVE] < 0.5:
+    if p[a + A_DRIVE] < 0.5 or not engaged:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     g = p[a + A_GEAR]
     r = p[a + A_R]

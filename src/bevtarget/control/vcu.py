@@ -12,7 +12,16 @@ from __future__ import annotations
 
 from numba import njit
 
-from bevtarget.sim.layout import BRAKE_SHARE_F, FRONT_SHARE, REGEN_FADE, REGEN_PMAX, SPLIT_CAP
+from bevtarget.sim.layout import (
+    A_DISC,
+    AX_F,
+    AX_R,
+    BRAKE_SHARE_F,
+    FRONT_SHARE,
+    REGEN_FADE,
+    REGEN_PMAX,
+    SPLIT_CAP,
+)
 
 
 @njit(cache=True, fastmath=True)
@@ -30,7 +39,14 @@ def _share_out(total, share, cap_a, cap_b):
 
 @njit(cache=True, fastmath=True)
 def split_drive(p, f_dem, ff_max, fr_max):
-    """Wheel forces (front, rear) [N] for a positive demand."""
+    """Wheel forces (front, rear) [N] for a positive demand.
+
+    With a disconnect unit on one axle, the other axle takes the whole demand while it can.
+    """
+    if p[AX_F + A_DISC] > 0.5 and f_dem <= fr_max:
+        return 0.0, f_dem
+    if p[AX_R + A_DISC] > 0.5 and f_dem <= ff_max:
+        return f_dem, 0.0
     if p[SPLIT_CAP] > 0.5:
         tot = ff_max + fr_max
         share = ff_max / tot if tot > 0 else 0.0
@@ -51,5 +67,10 @@ def blend_brakes(p, need, v, regen_cap_f, regen_cap_r, p_charge_max, p_aux):
     if v > 1e-3:
         reg_max = min(reg_max, p[REGEN_PMAX] / v, (p_charge_max + p_aux) / v)
     reg = min(need, max(reg_max, 0.0))
-    rf, rr = _share_out(reg, p[BRAKE_SHARE_F], cf, cr)
+    share = p[BRAKE_SHARE_F]
+    if p[AX_F + A_DISC] > 0.5 and reg <= cr:
+        share = 0.0  # the rear alone regenerates while it can; the front stays open
+    elif p[AX_R + A_DISC] > 0.5 and reg <= cf:
+        share = 1.0
+    rf, rr = _share_out(reg, share, cf, cr)
     return rf, rr, need - rf - rr

@@ -77,7 +77,9 @@ def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], tuple]:
     tc = v.control.slip_target if v.control.traction_control else 1.0
     vals.update(r_wheel_m=r, mu=ax.tire.friction_coefficient, brake_t_max_nm=ax.brake_max_torque_nm, eta_tr=1.0,
                 gear=1.0, n_motor=1.0, derate_end_c=1.0,
-                tc_force_ratio=force_ratio_at(tc, ax.tire.slip_curve) if v.control.traction_control else 1.0)
+                tc_force_ratio=force_ratio_at(tc, ax.tire.slip_curve) if v.control.traction_control else 1.0,
+                disconnect=1.0 if ax is (v.front if v.control.disconnect_axle == "front" else
+                                         v.rear if v.control.disconnect_axle == "rear" else None) else 0.0)
     dummy = (np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.zeros((2, 2)))
     maps: tuple = dummy + (np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.ones((2, 2)))
     if ax.drive is not None:

@@ -36,6 +36,7 @@ from bevtarget.control.driver import driver_force
 from bevtarget.control.vcu import blend_brakes, split_drive
 from bevtarget.sim.layout import (
     A_BRAKE,
+    A_DISC,
     A_DRIVE,
     A_MC,
     A_MR,
@@ -200,15 +201,18 @@ def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pul
 
 @njit(cache=True, fastmath=True)
 def axle_dc_power(p, maps, ff, fr, v, fzf, fzr, clamp):
-    """DC power of both axles for wheel forces ff, fr at vehicle speed v, tire slip included."""
+    """DC power of both axles for wheel forces ff, fr at vehicle speed v, tire slip included
+    (an axle with an open disconnect unit, force zero, draws nothing)."""
     sf = axle_slip(ff, p[AX_F + A_MU] * fzf, maps.slip_ratio_f, maps.slip_f)
     sr = axle_slip(fr, p[AX_R + A_MU] * fzr, maps.slip_ratio_r, maps.slip_r)
     vwf = v * (1.0 + sf) if ff >= 0 else v * (1.0 - sf)
     vwr = v * (1.0 + sr) if fr >= 0 else v * (1.0 - sr)
     _, _, _, _, _, pf = operating_point(p, AX_F, ff, vwf, maps.loss_x_f, maps.loss_y_f, maps.loss_z_f,
-                                        maps.inv_x_f, maps.inv_y_f, maps.inv_z_f, clamp)
+                                        maps.inv_x_f, maps.inv_y_f, maps.inv_z_f, clamp,
+                                        ff != 0.0 or p[AX_F + A_DISC] < 0.5)
     _, _, _, _, _, pr = operating_point(p, AX_R, fr, vwr, maps.loss_x_r, maps.loss_y_r, maps.loss_z_r,
-                                        maps.inv_x_r, maps.inv_y_r, maps.inv_z_r, clamp)
+                                        maps.inv_x_r, maps.inv_y_r, maps.inv_z_r, clamp,
+                                        fr != 0.0 or p[AX_R + A_DISC] < 0.5)
     return pf + pr
 
 
@@ -371,10 +375,14 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
         sr = axle_slip(fr, p[AX_R + A_MU] * fzr, maps.slip_ratio_r, maps.slip_r)
         vwf = vm * (1.0 + sf) if ff >= 0 else vm * (1.0 - sf)
         vwr = vm * (1.0 + sr) if fr >= 0 else vm * (1.0 - sr)
+        eng_f = ff != 0.0 or p[AX_F + A_DISC] < 0.5
+        eng_r = fr != 0.0 or p[AX_R + A_DISC] < 0.5
         tmf, wmf, pmf, lmf, lif, pdf = operating_point(p, AX_F, ff, vwf, maps.loss_x_f, maps.loss_y_f,
-                                                       maps.loss_z_f, maps.inv_x_f, maps.inv_y_f, maps.inv_z_f, clamp)
+                                                       maps.loss_z_f, maps.inv_x_f, maps.inv_y_f, maps.inv_z_f, clamp,
+                                                       eng_f)
         tmr, wmr, pmr, lmr, lir, pdr = operating_point(p, AX_R, fr, vwr, maps.loss_x_r, maps.loss_y_r,
-                                                       maps.loss_z_r, maps.inv_x_r, maps.inv_y_r, maps.inv_z_r, clamp)
+                                                       maps.loss_z_r, maps.inv_x_r, maps.inv_y_r, maps.inv_z_r, clamp,
+                                                       eng_r)
         ltf = pmf - ff * vwf
         ltr = pmr - fr * vwr
         lslip = ff * (vwf - vm) + fr * (vwr - vm)

@@ -23,7 +23,7 @@ _P = [
 _AXLE = [
     "r_wheel_m", "mu", "has_drive", "n_motor", "gear", "eta_tr", "t_drag_nm", "t_max_in_nm", "w_max_rad_s",
     "t_peak_nm", "p_peak_w", "regen_frac", "mot_c_j_per_k", "mot_r_k_per_w", "derate_start_c", "derate_end_c",
-    "derate_min", "brake_t_max_nm", "tc_force_ratio",
+    "derate_min", "brake_t_max_nm", "tc_force_ratio", "disconnect",
 ]
 PARAM_NAMES: list[str] = list(_P)
 for _ax in ("f", "r"):
@@ -40,7 +40,7 @@ AXLE_BASE = (len(_P), len(_P) + N_AXLE_PARAMS)
  REGEN_FADE, BRAKE_SHARE_F, TC_ON, SLIP_TGT, GOV_V, KP, KI,
  AC_PMAX, AC_EFF, DC_PMAX, DC_EFF) = range(len(_P))
 (A_R, A_MU, A_DRIVE, A_NMOT, A_GEAR, A_ETA, A_TDRAG, A_TMAXIN, A_WMAX, A_TPK, A_PPK, A_REGEN, A_MC, A_MR,
- A_DSTART, A_DEND, A_DMIN, A_BRAKE, A_TCR) = range(N_AXLE_PARAMS)
+ A_DSTART, A_DEND, A_DMIN, A_BRAKE, A_TCR, A_DISC) = range(N_AXLE_PARAMS)
 AX_F = len(_P)
 AX_R = len(_P) + N_AXLE_PARAMS
 

@@ -251,6 +251,9 @@ class Control(Strict):
         "fixed", description="fixed: front_torque_share of the demand; capability: in proportion to each axle's available force"
     )
     front_torque_share: float = Field(0.5, ge=0, le=1, description="share of wheel force demand to the front axle")
+    disconnect_axle: Literal["none", "front", "rear"] = Field(
+        "none", description="axle with a disconnect unit: engaged only when the other axle cannot meet the demand "
+        "(drive or regen); disengaged it has no torque and no loss")
     regen_max_power_w: float = Field(150000.0, ge=0, le=1e6)
     regen_fade_speed_mps: float = Field(1.5, ge=0, le=10, description="regen fades linearly to zero below this speed")
     regen_brake_share_front: float = Field(0.6, ge=0, le=1, description="friction brake balance (front share)")
