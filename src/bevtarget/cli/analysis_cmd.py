@@ -18,6 +18,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from bevtarget.cli.common import console, err_console, print_json, user_errors
+from bevtarget.cli.common import fmt_value as _fmt
 from bevtarget.errors import InputError
 
 sensitivity_app = typer.Typer(help="Sensitivity of the status to design parameters: the thesis's univariate "
@@ -31,23 +32,6 @@ surrogate_app = typer.Typer(help="A machine-learning surrogate of the status fit
 _NUM = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
 
 
-def _fmt(v: Any, digits: int = 3) -> str:
-    if v is None:
-        return "—"
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        return str(v)
-    if x != x:
-        return "—"
-    a = abs(x)
-    if a >= 1000:
-        return f"{x:,.0f}"
-    if a >= 100:
-        return f"{x:.1f}"
-    if a >= 1:
-        return f"{x:.{max(digits - 1, 0)}f}"
-    return f"{x:.{digits}f}" if a >= 1e-3 or a == 0 else f"{x:.2e}"
 
 
 def _row(table: Table, *cells: Any) -> None:

@@ -13,6 +13,7 @@ import typer
 from rich.console import Console
 
 from bevtarget.errors import InputError
+from bevtarget.io.jsonsafe import json_safe
 
 console = Console()
 err_console = Console(stderr=True)
@@ -37,9 +38,9 @@ def user_errors(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-def fmt_value(v: Any) -> str:
-    """A number for a table: thousands separators for large values, 3 significant figures for
-    small ones, "—" for missing, yes/no for booleans."""
+def fmt_value(v: Any, digits: int = 3) -> str:
+    """A number for a table: thousands separators for large values, ``digits`` significant
+    figures for small ones, "—" for missing, yes/no for booleans."""
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "—"
     if isinstance(v, bool):
@@ -57,21 +58,11 @@ def fmt_value(v: Any) -> str:
     if a >= 100:
         return f"{v:.1f}"
     if a >= 1:
-        return f"{v:.2f}"
-    return f"{v:.3f}" if a >= 1e-3 or a == 0 else f"{v:.2e}"
+        return f"{v:.{max(digits - 1, 0)}f}"
+    return f"{v:.{digits}f}" if a >= 1e-3 or a == 0 else f"{v:.2e}"
 
 
-def _clean(o: Any) -> Any:
-    if isinstance(o, float) and (math.isnan(o) or math.isinf(o)):
-        return None
-    if isinstance(o, dict):
-        return {str(k): _clean(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_clean(v) for v in o]
-    if hasattr(o, "item") and callable(o.item):  # numpy scalars
-        return _clean(o.item())
-    return o
 
 
 def print_json(obj: Any) -> None:
-    sys.stdout.write(json.dumps(_clean(obj), indent=2, ensure_ascii=False) + "\n")
+    sys.stdout.write(json.dumps(json_safe(obj), indent=2, ensure_ascii=False) + "\n")

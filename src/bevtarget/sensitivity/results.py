@@ -22,6 +22,8 @@ from typing import Any
 
 import pandas as pd
 
+from bevtarget.io.jsonsafe import json_safe
+
 
 def _safe(stem: str) -> str:
     s = re.sub(r"[^A-Za-z0-9_.-]+", "_", stem).strip("._")
@@ -104,18 +106,6 @@ def _default(o: Any) -> Any:
     return str(o)
 
 
-def _clean(o: Any) -> Any:
-    import math
-
-    if isinstance(o, float) and (math.isnan(o) or math.isinf(o)):
-        return None
-    if isinstance(o, dict):
-        return {str(k): _clean(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_clean(v) for v in o]
-    if hasattr(o, "item") and callable(o.item):
-        return _clean(o.item())
-    return o
 
 
 def write_result(result: Any, out: Path, stem: str, *, plots: bool = True) -> list[Path]:
@@ -134,7 +124,7 @@ def write_result(result: Any, out: Path, stem: str, *, plots: bool = True) -> li
     files.append(xl)
     js = out / f"{stem}.json"
     tmpj = out / f".{stem}.tmp.json"
-    tmpj.write_text(json.dumps(_clean(result_json(result)), indent=1, default=_default, ensure_ascii=False),
+    tmpj.write_text(json.dumps(json_safe(result_json(result)), indent=1, default=_default, ensure_ascii=False),
                     encoding="utf-8")
     os.replace(tmpj, js)
     files.append(js)
