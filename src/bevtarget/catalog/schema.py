@@ -117,37 +117,30 @@ class BodyEntry(Entry):
         return self.non_powertrain_mass_kg
 
 
-class AeroEntry(Entry):
+class IncludedInBody(Entry):
+    """An entry whose mass and cost are part of the body's non-powertrain mass (spec Table 11
+    'NePT mass') and glider cost: both 0 here so nothing is counted twice."""
+
+    @property
+    def mass_kg(self) -> float:
+        return 0.0
+
+    @property
+    def cost_usd(self) -> float:
+        return 0.0
+
+
+class AeroEntry(IncludedInBody):
     """AERO code: drag coefficient and frontal area."""
 
     aero: AeroFields  # type: ignore[valid-type]
 
-    @property
-    def mass_kg(self) -> float:
-        """0: the aero parts are in the body's non-powertrain mass."""
-        return 0.0
 
-    @property
-    def cost_usd(self) -> float:
-        """0: in the body's glider cost."""
-        return 0.0
-
-
-class WheelEntry(Entry):
+class WheelEntry(IncludedInBody):
     """WHL code: tire (size, rolling resistance, friction) and wheel inertia, one axle."""
 
     tire: Tire
     wheel_inertia_kgm2: float = Field(gt=0, le=10, description=WHEEL_INERTIA_FIELD.description)
-
-    @property
-    def mass_kg(self) -> float:
-        """0: the wheels are in the body's non-powertrain mass (spec Table 11 'NePT mass')."""
-        return 0.0
-
-    @property
-    def cost_usd(self) -> float:
-        """0: in the body's glider cost."""
-        return 0.0
 
 
 # ------------------------------------------------------------------- drive
