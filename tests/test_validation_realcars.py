@@ -6,11 +6,11 @@ issue's goals stated beside them (measured with ``python -m bevtarget.validation
 =================================  ==========  ========  =====
 figure                             measured    bound     goal
 =================================  ==========  ========  =====
-WLTP consumption (grid), 13 cars   5.23 %      6.0 %     5 %
-WLTP range, 13 cars                7.71 %      8.5 %     -
-0-100 km/h, 13 cars                6.25 %      7.0 %     7 %
-top speed, predicted (2 cars)      4.15 %      5.0 %     3 %
-top speed, governed (9 cars)       0.30 %      1.0 %     3 %
+WLTP consumption (grid), 13 cars   3.61 %      4.5 %     5 %
+WLTP range, 13 cars                6.18 %      7.0 %     -
+0-100 km/h, 13 cars                6.28 %      7.0 %     7 %
+top speed, predicted (1 car)       0.85 %      2.0 %     3 %
+top speed, governed (10 cars)      0.00 %      1.0 %     3 %
 =================================  ==========  ========  =====
 
 Sources of the published values: ``src/bevtarget/validation/data/real_cars.csv`` (one
@@ -30,11 +30,11 @@ from bevtarget.sim.compile import compile_vehicle
 from bevtarget.validation import realcars as rc
 
 MAPE_BOUNDS_PCT = {
-    "wltp_consumption_wh_per_km": 6.0,  # goal 5 %; measured 5.23 %
-    "wltp_range_km": 8.5,  # measured 7.71 %
-    "t_0_100kmh_s": 7.0,  # goal 7 %; measured 6.25 %
-    "top_speed_kmh": 5.0,  # goal 3 %; measured 4.15 % over the 2 cars whose top speed is a prediction
-    "top_speed_governed_kmh": 1.0,  # measured 0.30 % (torque fades over the last 1 % below a speed limit)
+    "wltp_consumption_wh_per_km": 4.5,  # goal 5 %; measured 3.61 %
+    "wltp_range_km": 7.0,  # measured 6.18 %
+    "t_0_100kmh_s": 7.0,  # goal 7 %; measured 6.28 %
+    "top_speed_kmh": 2.0,  # goal 3 %; measured 0.85 % on the one car whose top speed is a prediction
+    "top_speed_governed_kmh": 1.0,  # measured 0.00 % (torque fades over the last 1 % below a speed limit)
 }
 
 
@@ -116,7 +116,8 @@ def test_converter_keeps_published_values_and_uses_shared_defaults(cars):
         assert axle.tire.rolling_resistance_kg_per_t == d["rolling_resistance_kg_per_t"].value
         assert axle.tire.friction_coefficient == d["friction_coefficient"].value
         assert m.peak_efficiency == d["motor_peak_efficiency"].value[c.motor_type]
-        assert v.auxiliaries.lv_load_w == d["lv_load_w"].value
+        assert v.auxiliaries.hv_load_w == d["aux_base_w"].value
+        assert v.auxiliaries.lv_load_w == 0.0 and v.thermal.pump_power_w == 0.0
         assert v.battery.cell.dc_resistance_ohm * v.battery.cell.capacity_ah == pytest.approx(
             d["cell_specific_resistance_ohm_ah"].value)
         gov = v.control.speed_governor_kmh

@@ -111,7 +111,12 @@ DEFAULTS: dict[str, Default] = {
         "(battery to shaft efficiency at peak power); the battery then does not limit the published motor power"),
     "continuous_over_pulse_current": Default(0.7, "engineering estimate: continuous / 10 s pulse discharge current"),
     "charge_c_rate": Default((1.0, 2.0), "continuous / pulse charge current in C (regen and charging acceptance)"),
-    "lv_load_w": Default(300.0, "12 V base load 300 W (thesis Table 13 auxiliary consumption)"),
+    "aux_base_w": Default(
+        250.0, "base auxiliary load during type approval, drawn at the battery (DC bus): 250 W, the value of all "
+        "four BEVs FASTSim 3.1.0 ships (pwr_aux_base_watts); type-approval tests run with the air conditioning "
+        "and other switchable loads off (UN GTR No. 15; Regulation (EU) 2017/1151 Sub-Annex 6), so only the "
+        "control units, pumps and DCDC losses remain. Set as auxiliaries.hv_load_w with lv_load_w and "
+        "pump_power_w = 0, as in the FASTSim bridge, so that both comparisons use one convention"),
     "wltp_payload_kg": Default(
         25.0 + 0.15 * 450.0, "WLTP test mass = mass in running order + 25 kg + 15 % of the maximum vehicle load "
         "(Regulation (EU) 2017/1151 Sub-Annex 4 §2.5.2); maximum load 450 kg when not published (typical of "
@@ -458,7 +463,8 @@ def car_to_vehicle(spec: CarSpec, *, payload_kg: float = 0.0, governor: bool = T
             },
             "pack": {"cells_series": ns, "cells_parallel": 1, "soc_min": soc_min, "soc_max": soc_max},
         },
-        "auxiliaries": {"lv_load_w": d("lv_load_w"), "hv_load_w": 0.0},
+        "auxiliaries": {"lv_load_w": 0.0, "hv_load_w": d("aux_base_w")},
+        "thermal": {"pump_power_w": 0.0},
         "control": {"torque_split": "fixed", "front_torque_share": 1.0 if spec.drive == "FWD" else 0.0,
                     "speed_governor_kmh": spec.top_speed_kmh if governed else None},
     }
