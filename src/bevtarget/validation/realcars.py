@@ -358,6 +358,12 @@ def top_speed_basis(spec: CarSpec) -> str:
     return "predicted" if spec.gear_ratio is not None else "derived"
 
 
+def _basis_label(spec: CarSpec) -> str:
+    """``top_speed_basis`` for the report, flagging a prediction that rests on the default motor speed."""
+    b = top_speed_basis(spec)
+    return "predicted; default motor speed" if b == "predicted" and spec.motor_max_speed_rpm is None else b
+
+
 def _src(spec: CarSpec, group: str) -> str:
     return spec.sources.get(group, "")
 
@@ -553,14 +559,14 @@ def run_validation(cars: list[CarSpec] | None = None, *, workers: int | None = 1
             err = None if sim is None else 100.0 * (sim - pub) / pub
             rows.append({"car": c.key, "name": c.name, "figure": pub_field, "label": label, "published": pub,
                          "simulated": sim, "error_pct": err,
-                         "basis": top_speed_basis(c) if pub_field == "top_speed_kmh" else ""})
+                         "basis": _basis_label(c) if pub_field == "top_speed_kmh" else ""})
     table = pd.DataFrame(rows)
     mape: dict[str, float | None] = {}
     counts: dict[str, int] = {}
     for f in FIGURES:
         sub = table[table["figure"] == f]
         if f == "top_speed_kmh":
-            pred = sub[sub["basis"] == "predicted"]
+            pred = sub[sub["basis"].str.startswith("predicted")]
             gov = sub[sub["basis"] == "governor"]
             mape[f] = _mape(pred["error_pct"].dropna().tolist())
             counts[f] = len(pred)
