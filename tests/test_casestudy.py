@@ -133,3 +133,12 @@ def test_cli_casestudy_end_to_end(db_path, tmp_path):
     assert r.exit_code == 2 and "--force" in r.output  # exists: not replaced without asking
     r = CliRunner().invoke(app, [*args, "--force"])
     assert r.exit_code == 0 and "targets met" in r.output
+
+
+def test_every_architecture_in_the_database_closes_its_energy_audit(db):
+    """Physics check (docs/VALIDATION.md §4): the 144 architectures of this database, every
+    procedure of the full status, audit residual < 1e-3 (all 864: bench/energy_audit_catalog.py)."""
+    ok = db[db.status == "ok"]
+    assert len(ok) == len(db) == 144
+    assert ok.energy_audit_max_rel_error.notna().all()
+    assert float(ok.energy_audit_max_rel_error.max()) < 1e-3
