@@ -22,12 +22,11 @@ def main() -> None:
     args = ap.parse_args()
     out = {}
     for case in compare_table13():
-        title, st = case.title, case.status
         rows = [(r.figure, r.thesis, r.ours, r.diff_pct, r.reason) for r in case.rows]
         out[case.key] = {k: {"thesis": t, "ours": o} for k, t, o, _, _ in rows}
         out[case.key]["top_speed_limiter"] = case.top_speed_limiter
         if args.markdown:
-            print(f"\n**{title}** — top speed limited by {st.info.get('top_speed.top_speed_limiter')}\n")
+            print(f"\n**{case.title}** — top speed limited by {case.top_speed_limiter}\n")
             print("| figure | thesis | bevtarget | difference |")
             print("|---|---:|---:|---:|")
             for k, t, o, d, why in rows:
@@ -35,7 +34,7 @@ def main() -> None:
                 ds = why or ("" if d is None else f"{d:+.1f} %")
                 print(f"| {FIGURE_LABELS.get(k, k)} | {t:g} | {os_} | {ds} |")
         else:
-            print(f"\n{title}: top speed limited by {st.info.get('top_speed.top_speed_limiter')}")
+            print(f"\n{case.title}: top speed limited by {case.top_speed_limiter}")
             for k, t, o, d, why in rows:
                 os_ = "None" if o is None else f"{o:9.3f}"
                 print(f"  {k:38s} thesis {t:9.3f}   ours {os_:>9s}   {why or ('' if d is None else f'{d:+6.1f} %')}")

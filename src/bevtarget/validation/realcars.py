@@ -358,12 +358,6 @@ def top_speed_basis(spec: CarSpec) -> str:
     return "predicted" if spec.gear_ratio is not None else "derived"
 
 
-def _basis_label(spec: CarSpec) -> str:
-    """``top_speed_basis`` for the report, flagging a prediction that rests on the default motor speed."""
-    b = top_speed_basis(spec)
-    return "predicted; default motor speed" if b == "predicted" and spec.motor_max_speed_rpm is None else b
-
-
 def _src(spec: CarSpec, group: str) -> str:
     return spec.sources.get(group, "")
 
@@ -518,7 +512,8 @@ class ValidationReport:
     """Per-car errors and the MAPE per figure.
 
     ``table``: one row per car and figure (published, simulated, error_pct, and for the
-    top speed its ``basis``, see ``top_speed_basis``). ``mape_pct``: figure -> mean
+    top speed its ``basis``, see ``top_speed_basis``, and ``basis_note`` = "default motor speed"
+    when a prediction rests on the default motor speed limit). ``mape_pct``: figure -> mean
     absolute percentage error over the cars that publish it; ``top_speed_kmh`` over
     the cars whose top speed is a prediction (basis ``predicted``; None when there are
     none), ``top_speed_governed_kmh`` over the governed ones; ``derived`` cars are left
@@ -559,14 +554,18 @@ def run_validation(cars: list[CarSpec] | None = None, *, workers: int | None = 1
             err = None if sim is None else 100.0 * (sim - pub) / pub
             rows.append({"car": c.key, "name": c.name, "figure": pub_field, "label": label, "published": pub,
                          "simulated": sim, "error_pct": err,
-                         "basis": _basis_label(c) if pub_field == "top_speed_kmh" else ""})
+                         "basis": top_speed_basis(c) if pub_field == "top_speed_kmh" else "",
+                         # a prediction whose motor speed limit is a default, not published
+                         "basis_note": ("default motor speed" if pub_field == "top_speed_kmh"
+                                        and top_speed_basis(c) == "predicted" and c.motor_max_speed_rpm is None
+                                        else "")})
     table = pd.DataFrame(rows)
     mape: dict[str, float | None] = {}
     counts: dict[str, int] = {}
     for f in FIGURES:
         sub = table[table["figure"] == f]
         if f == "top_speed_kmh":
-            pred = sub[sub["basis"].str.startswith("predicted")]
+            pred = sub[sub["basis"] == "predicted"]
             gov = sub[sub["basis"] == "governor"]
             mape[f] = _mape(pred["error_pct"].dropna().tolist())
             counts[f] = len(pred)
@@ -589,7 +588,7 @@ def format_report(rep: ValidationReport) -> str:
     for _, r in rep.table.iterrows():
         sim = "not reached" if r["simulated"] is None else f"{r['simulated']:.1f}"
         err = "" if r["error_pct"] is None else f"{r['error_pct']:+.1f}"
-        tag = f" ({r['basis']})" if r["basis"] else ""
+        tag = f" ({'; '.join(x for x in (r['basis'], r['basis_note']) if x)})" if r["basis"] else ""
         lines.append(f"| {r['name']} | {r['label']}{tag} | {r['published']:.1f} | {sim} | {err} |")
     lines += ["", "| Figure | MAPE [%] | Cars |", "|---|---:|---:|"]
     for k, v in rep.mape_pct.items():
