@@ -14,7 +14,7 @@ from bevtarget.sim import layout as L
 from bevtarget.sim.compile import compile_vehicle
 from bevtarget.sim.run import run_cycle, run_wot
 from bevtarget.vehicle.load import load_vehicle, with_overrides
-from bevtarget.vehicle.schema import Map1D, Map2D
+from bevtarget.components.map_types import Map1D, Map2D
 
 
 @pytest.fixture(scope="module")

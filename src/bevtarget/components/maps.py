@@ -25,7 +25,9 @@ import math
 import numpy as np
 from numba import njit
 
-from bevtarget.vehicle.schema import Cell, Inverter, Map1D, Map2D, Motor
+from bevtarget.components.map_types import Map1D, Map2D
+from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
+from bevtarget.vehicle.schema import Cell, Inverter, Motor
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
@@ -201,13 +203,7 @@ def inverter_efficiency_map(inv: Inverter, motor: Motor) -> Map2D:
 
 
 # ----------------------------------------------------------------------------- cell
-# Normalised OCV shape u(s) = (OCV - Vmin)/(Vmax - Vmin) of an NMC/graphite cell,
-# engineering estimate of the shape of published pseudo-OCV curves of NMC 21700
-# cells (e.g. Chen et al., J. Electrochem. Soc. 167 (2020) 080534, LG M50), read at
-# these SoC points and rounded; the cell's own window stretches it.
-OCV_SOC = [0.0, 0.02, 0.05, 0.10, 0.15, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 0.95, 1.0]
-OCV_SHAPE = [0.0, 0.30, 0.44, 0.53, 0.575, 0.61, 0.655, 0.69, 0.73, 0.78, 0.835, 0.885, 0.94, 0.97, 1.0]
-# R0 temperature dependence: Arrhenius with activation energy 25 kJ/mol (engineering
+# OCV shape: bevtarget.components.ocv. R0 temperature dependence: Arrhenius with activation energy 25 kJ/mol (engineering
 # estimate inside the 20-35 kJ/mol reported for Li-ion ohmic/charge-transfer
 # resistance, e.g. Waag et al., J. Power Sources 237 (2013) 260); SoC factor
 # 1 + 0.8 exp(-soc/0.08) for the rise at low SoC (same source, qualitative).

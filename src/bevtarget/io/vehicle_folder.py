@@ -69,9 +69,10 @@ from openpyxl.utils.exceptions import InvalidFileException
 from pydantic import BaseModel, ValidationError
 
 from bevtarget.components import maps as gen
+from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
 from bevtarget.vehicle.load import register_resolver
-from bevtarget.vehicle.schema import Map1D, Map2D, Vehicle
+from bevtarget.vehicle.schema import Vehicle
 
 FORMAT_NAME = "bevtarget vehicle folder"
 FORMAT_VERSION = 1

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from bevtarget.components.maps import OCV_SHAPE, OCV_SOC
+from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
 from bevtarget.components.tire import radius_from_size
 from bevtarget.errors import InputError
 from bevtarget.vehicle.load import parse_vehicle, with_overrides

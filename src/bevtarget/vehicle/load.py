@@ -19,8 +19,9 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
-from bevtarget.vehicle.schema import Map1D, Map2D, Vehicle
+from bevtarget.vehicle.schema import Vehicle
 
 EXAMPLES_PACKAGE = "bevtarget.examples"
 

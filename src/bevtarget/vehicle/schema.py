@@ -15,49 +15,12 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from bevtarget.components.map_types import Map1D, Map2D
+from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
+
 
 class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
-
-
-# --------------------------------------------------------------------------- maps
-class Map1D(Strict):
-    """y(x) on a strictly increasing axis; lookups clamp to the axis ends."""
-
-    x_name: str = Field(description="axis name with unit suffix, e.g. soc")
-    y_name: str
-    x: list[float] = Field(min_length=2)
-    y: list[float] = Field(min_length=2)
-
-    @model_validator(mode="after")
-    def _check(self) -> Map1D:
-        if len(self.x) != len(self.y):
-            raise ValueError(f"x has {len(self.x)} points but y has {len(self.y)}")
-        if any(b <= a for a, b in zip(self.x, self.x[1:], strict=False)):
-            raise ValueError(f"axis {self.x_name} must be strictly increasing")
-        return self
-
-
-class Map2D(Strict):
-    """z(x, y) on a rectangular grid; ``z[i][j]`` belongs to ``x[i]``, ``y[j]``."""
-
-    x_name: str
-    y_name: str
-    z_name: str
-    x: list[float] = Field(min_length=2)
-    y: list[float] = Field(min_length=2)
-    z: list[list[float]]
-
-    @model_validator(mode="after")
-    def _check(self) -> Map2D:
-        if len(self.z) != len(self.x) or any(len(r) != len(self.y) for r in self.z):
-            raise ValueError(
-                f"z must have {len(self.x)} rows ({self.x_name}) of {len(self.y)} values ({self.y_name})"
-            )
-        for name, ax in ((self.x_name, self.x), (self.y_name, self.y)):
-            if any(b <= a for a, b in zip(ax, ax[1:], strict=False)):
-                raise ValueError(f"axis {name} must be strictly increasing")
-        return self
 
 
 # --------------------------------------------------------------------------- body
@@ -194,8 +157,6 @@ class Cell(Strict):
         if self.temp_max_c <= self.temp_derate_c:
             raise ValueError("temp_max_c must be above temp_derate_c")
         if self.ocv is None:
-            from bevtarget.components.maps import OCV_SHAPE, OCV_SOC
-
             mean_u = sum((OCV_SHAPE[i] + OCV_SHAPE[i + 1]) / 2 * (OCV_SOC[i + 1] - OCV_SOC[i])
                          for i in range(len(OCV_SOC) - 1))
             mean_v = self.min_voltage_v + mean_u * (self.max_voltage_v - self.min_voltage_v)
