@@ -1,4 +1,83 @@
-"""bevtarget: target setting for battery-electric vehicles."""
+"""bevtarget: target setting for battery-electric vehicles.
+
+The public API, one import::
+
+    import bevtarget as bt
+
+    v = bt.load_vehicle("sedan")
+    s = bt.run_status(v.with_overrides({"body.drag_coefficient": 0.25}))
+    s.figures["wltc_range_km"]
+    s.trace("wltc").to_frame()
+
+=====================  ==================================================================
+name                   what it is
+=====================  ==================================================================
+``load_vehicle``       a ``Vehicle`` from an example name, a file, an architecture code
+                       or a vehicle definition folder
+``Vehicle``            the validated vehicle definition; ``.with_overrides({...})``
+``compile_vehicle``    a ``Vehicle`` -> ``CompiledVehicle`` (the kernels' numeric form)
+``run_status``         every procedure (or some) -> ``Status`` (``.figures``, ``.trace``)
+``PROCEDURES``         procedure name -> module with ``run(vehicle, settings=...)`` and
+                       ``Settings``
+``run_cycle``          drive a ``Cycle`` -> ``DriveRun`` (``.trace``, ``.energy_wh``)
+``cycles``             the cycles module; ``wltc_class3b()``, ``constant_speed(...)``,
+                       ``cycle_from_arrays(...)``, ``Cycle``
+``architecture``       ``architecture(code)`` -> ``Architecture`` (``.vehicle()``)
+``status_table``       statuses of many vehicles, one row each, in parallel
+``InputError``         what every user mistake raises (one line per problem)
+=====================  ==================================================================
+
+Every procedure and ``run_status``/``run_cycle`` accept a ``Vehicle``, a ``CompiledVehicle``
+or a reference string. The names are imported on first use (PEP 562), so ``import
+bevtarget`` stays cheap and importing a submodule does not import the rest.
+"""
+
+from __future__ import annotations
+
+import importlib as _importlib
+from typing import Any as _Any
 
 __version__ = "0.1.0"
 MODEL_VERSION = "1"
+
+# public name -> (module, attribute in it; None = the module itself)
+_FACADE: dict[str, tuple[str, str | None]] = {
+    "load_vehicle": ("bevtarget.vehicle.load", "load_vehicle"),
+    "Vehicle": ("bevtarget.vehicle.schema", "Vehicle"),
+    "compile_vehicle": ("bevtarget.sim.compile", "compile_vehicle"),
+    "CompiledVehicle": ("bevtarget.sim.compile", "CompiledVehicle"),
+    "run_status": ("bevtarget.procedures.status", "run_status"),
+    "Status": ("bevtarget.procedures.status", "Status"),
+    "PROCEDURES": ("bevtarget.procedures.status", "PROCEDURES"),
+    "Result": ("bevtarget.procedures.base", "Result"),
+    "as_compiled": ("bevtarget.procedures.base", "as_compiled"),
+    "run_cycle": ("bevtarget.procedures.base", "run_cycle"),
+    "status_table": ("bevtarget.procedures.batch", "status_table"),
+    "Trace": ("bevtarget.sim.run", "Trace"),
+    "DriveRun": ("bevtarget.sim.run", "DriveRun"),
+    "cycles": ("bevtarget.data.cycles", None),
+    "Cycle": ("bevtarget.data.cycles", "Cycle"),
+    "wltc_class3b": ("bevtarget.data.cycles", "wltc_class3b"),
+    "constant_speed": ("bevtarget.data.cycles", "constant_speed"),
+    "cycle_from_arrays": ("bevtarget.data.cycles", "from_arrays"),
+    "architecture": ("bevtarget.architecture", None),  # the module is callable: architecture(code)
+    "Architecture": ("bevtarget.architecture", "Architecture"),
+    "InputError": ("bevtarget.errors", "InputError"),
+}
+
+__all__ = ["MODEL_VERSION", "__version__", *_FACADE]
+
+def __getattr__(name: str) -> _Any:
+    """Import a facade name on first use (PEP 562)."""
+    try:
+        module, attr = _FACADE[name]
+    except KeyError:
+        raise AttributeError(f"module 'bevtarget' has no attribute {name!r}") from None
+    mod = _importlib.import_module(module)
+    value = mod if attr is None else getattr(mod, attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

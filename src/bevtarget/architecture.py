@@ -38,6 +38,8 @@ this module registers a resolver so that ``load_vehicle("5222211011021")`` (and 
 from __future__ import annotations
 
 import itertools
+import sys
+import types
 from dataclasses import astuple, dataclass, fields
 from typing import Any, Literal
 
@@ -134,6 +136,23 @@ class Architecture:
 
     def as_dict(self) -> dict[str, int]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def vehicle(self, catalog: Catalog | None = None, overrides: dict[str, Any] | None = None) -> Vehicle:
+        """The vehicle of this architecture, composed from the catalog (``compose_vehicle``).
+
+        Parameters
+        ----------
+        catalog : Catalog, optional
+            Default: the shipped catalog.
+        overrides : dict[str, Any], optional
+            Dotted-path overrides applied last, SI values (``{"body.curb_mass_kg": 2000.0}``).
+
+        Returns
+        -------
+        Vehicle
+            With ``sources`` naming the catalog file of every value.
+        """
+        return compose_vehicle(self, catalog, overrides)
 
 
 FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Architecture))
@@ -597,6 +616,43 @@ def _resolve(ref: str) -> Vehicle | None:
 
 
 register_resolver(_resolve)
+
+
+# ------------------------------------------------------------------ bevtarget.architecture(code)
+class _CallableModule(types.ModuleType):
+    """This module, callable: ``bevtarget.architecture(code)`` gives the ``Architecture`` of a code.
+
+    ``bevtarget.architecture`` names both this submodule and the facade's function; importing
+    the submodule binds the package attribute to the module, so the module is what is called.
+    """
+
+    def __call__(self, code: str | Architecture, catalog: Catalog | None = None) -> Architecture:
+        """The architecture of a 13-digit code (``parse_code``), checked against the catalog.
+
+        Parameters
+        ----------
+        code : str or Architecture
+            E.g. ``"5222211011021"`` (positions in the module docstring); an ``Architecture`` is
+            checked and returned.
+        catalog : Catalog, optional
+            Default: the shipped catalog.
+
+        Returns
+        -------
+        Architecture
+            ``.code``, ``.as_dict()``, ``.vehicle()`` (its ``Vehicle``).
+
+        Raises
+        ------
+        InputError
+            Naming the position that is wrong, what it is and what it may be.
+        """
+        if isinstance(code, Architecture):
+            return check_architecture(code, catalog)
+        return parse_code(code, catalog)
+
+
+sys.modules[__name__].__class__ = _CallableModule
 
 __all__ = [
     "CODE_ALIASES", "CODE_LENGTH", "FIELDS", "FIELD_LABELS", "Architecture", "SpaceRules",

@@ -13,8 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bevtarget.procedures.base import Result, not_reached
-from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached
 from bevtarget.sim.run import crossing_time, run_wot
 
 ROLLOUT_M = 0.3048
@@ -30,7 +29,8 @@ class Settings:
     soc_start: float | None = None  # displayed SoC; None = full
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     r = run_wot(cv, stop_speed_mps=settings.end_speed_kmh / 3.6, stop_distance_m=QUARTER_MILE_M + 1.0,
                 dt_s=settings.dt_s, max_time_s=settings.max_time_s, soc_start=settings.soc_start, name="WOT 0-300 km/h")
     tr = r.trace

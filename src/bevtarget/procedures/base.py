@@ -1,20 +1,113 @@
-"""What every procedure returns."""
+"""What every procedure takes and returns.
+
+Every procedure's ``run`` (and ``run_status``, ``run_cycle``) accepts a ``Vehicle``, a
+``CompiledVehicle`` or a reference string through the one coercion ``as_compiled``,
+called on the first line of each ``run``.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from typing import Any, TypeAlias
 
 import pandas as pd
 
-from bevtarget.sim.run import EnergyAudit, Trace
+from bevtarget.data.cycles import Cycle
+from bevtarget.errors import InputError
+from bevtarget.sim import run as _sim_run
+from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
+from bevtarget.sim.run import DriveRun, EnergyAudit, Trace
+from bevtarget.vehicle.load import load_vehicle
+from bevtarget.vehicle.schema import Vehicle
 
 Figure = float | None
+
+#: What a procedure accepts: a vehicle, a compiled vehicle, or a reference ``load_vehicle``
+#: understands (an example name such as ``"sedan"``, a ``.yaml``/``.toml`` file, an
+#: architecture code such as ``"5222211011021"``, a vehicle definition folder).
+VehicleLike: TypeAlias = Vehicle | CompiledVehicle | str | Path
+
+
+def as_compiled(vehicle: VehicleLike) -> CompiledVehicle:
+    """The compiled form of anything that names or holds a vehicle.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        A ``CompiledVehicle`` is returned as it is; a ``Vehicle`` is compiled; a string or
+        path is first loaded with ``load_vehicle`` (example name, vehicle file, architecture
+        code or vehicle definition folder).
+
+    Returns
+    -------
+    CompiledVehicle
+        The numeric form the kernels take (parameter vector, maps, usable energy in Wh).
+
+    Raises
+    ------
+    InputError
+        An unknown reference, an invalid file, or an argument of another type.
+    """
+    if isinstance(vehicle, CompiledVehicle):
+        return vehicle
+    if isinstance(vehicle, Vehicle):
+        return compile_vehicle(vehicle)
+    if isinstance(vehicle, str | Path):
+        return compile_vehicle(load_vehicle(vehicle))
+    raise InputError([f"expected a Vehicle, a CompiledVehicle or a reference (example name, vehicle file, "
+                      f"architecture code, vehicle definition folder); got {type(vehicle).__name__}"])
+
+
+def run_cycle(vehicle: VehicleLike, cycle: Cycle, *, dt_s: float = 1.0, soc_start: float | None = None,
+              name: str | None = None) -> DriveRun:
+    """Drive a speed trace with the PI driver, from a full battery unless told otherwise.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle, or a reference to it (see ``as_compiled``).
+    cycle : Cycle
+        Time [s], speed [m/s] and grade [-] to follow, e.g. ``bevtarget.wltc_class3b()``,
+        ``bevtarget.constant_speed(150 / 3.6, 600.0)`` or ``bevtarget.cycles.from_arrays(...)``.
+    dt_s : float, default 1.0
+        Time step [s].
+    soc_start : float, optional
+        Displayed state of charge at the start [-] (0 = ``soc_min``, 1 = ``soc_max`` of the
+        pack's usable window); None starts full.
+    name : str, optional
+        Name of the trace; default the cycle's name.
+
+    Returns
+    -------
+    DriveRun
+        ``.trace`` (a ``Trace``: ``.to_frame()`` has ``time_s``, ``speed_mps``, ... one column
+        per channel), ``.energy_wh(name)`` [Wh], ``.distance_m`` [m] and ``.audit()`` (the
+        energy audit).
+    """
+    return _sim_run.run_cycle(as_compiled(vehicle), cycle, dt_s=dt_s, soc_start=soc_start, name=name)
 
 
 @dataclass(frozen=True)
 class Result:
-    """Figures (unit-suffixed keys; None = not reached, with a reason), traces and audits."""
+    """What a procedure returns.
+
+    Attributes
+    ----------
+    procedure : str
+        Name of the procedure (``"wltc"``, ``"acceleration"``, ...).
+    figures : dict[str, float or None]
+        Results, each key with its unit suffix (``wltc_range_km``, ``t_0_100kmh_s``); None = not
+        reached, with the reason in ``reasons``.
+    reasons : dict[str, str]
+        Why a figure is None.
+    traces : dict[str, Trace]
+        The recorded runs by name (e.g. ``"wltc"``, ``"wot"``).
+    audits : dict[str, EnergyAudit]
+        The energy audit of each run [Wh].
+    info : dict[str, Any]
+        Further facts (what limits the top speed, charging limits, ...).
+    """
 
     procedure: str
     figures: dict[str, Figure]

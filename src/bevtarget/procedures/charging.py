@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bevtarget.procedures.base import Result
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.sim import kernel as K
 from bevtarget.sim.compile import CompiledVehicle
 from bevtarget.sim.run import EnergyAudit, initial_soc
@@ -46,7 +46,8 @@ def ac_charge_efficiency(cv: CompiledVehicle) -> float:
     return _AC_EFF_CACHE[key]
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     figures: dict = {}
     reasons: dict = {}
     audits = {}

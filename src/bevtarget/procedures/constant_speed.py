@@ -9,8 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bevtarget.data.cycles import constant_speed
-from bevtarget.procedures.base import Result, not_reached
-from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached
 from bevtarget.sim.run import run_cycle
 
 
@@ -21,7 +20,8 @@ class Settings:
     dt_s: float = 1.0
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     tag = f"cs{int(settings.speed_kmh)}"
     v = settings.speed_kmh / 3.6
     r = run_cycle(cv, constant_speed(v, settings.duration_s), dt_s=settings.dt_s, name=f"constant {settings.speed_kmh:g} km/h")

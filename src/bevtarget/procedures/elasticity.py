@@ -9,9 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bevtarget.procedures.base import Result, not_reached
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached
 from bevtarget.procedures.top_speed import reachable
-from bevtarget.sim.compile import CompiledVehicle
 from bevtarget.sim.run import crossing_time, run_wot
 
 DEFAULT_PAIRS_KMH = ((80, 120), (100, 140), (100, 200), (40, 70), (60, 130), (80, 150), (100, 230))
@@ -24,7 +23,8 @@ class Settings:
     max_time_s: float = 40.0
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     figures: dict = {}
     reasons: dict = {}
     traces = {}

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bevtarget.data.cycles import constant_speed
-from bevtarget.procedures.base import Result
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle, G
@@ -59,7 +59,8 @@ def hold_margin(cv: CompiledVehicle, grade: float, s: Settings) -> tuple[float, 
     return float(np.clip(m, -20.0, 20.0)), why  # clipped: a far-off run must not stall the root finder
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     lo, hi = 0.0, 2.0
     if launch_margin(cv, 0.0) <= 0:
         return Result("gradeability", {"max_launch_grade_pct": 0.0, "max_hold_grade_pct": 0.0},

@@ -10,9 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bevtarget.procedures.base import Result
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.sim import layout as L
-from bevtarget.sim.compile import CompiledVehicle
 from bevtarget.sim.run import moving_average_max, run_wot
 
 
@@ -25,7 +24,8 @@ class Settings:
     dt_s: float = 0.02  # 3-s windows: 150 steps each
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     p = cv.p.copy()
     p[L.T_AMB] = settings.temp_c
     r = run_wot(cv, stop_speed_mps=1e9, stop_distance_m=1e9, dt_s=settings.dt_s, max_time_s=settings.duration_s,

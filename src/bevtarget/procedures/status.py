@@ -1,8 +1,8 @@
 """The status: every procedure (or a chosen subset) of one vehicle, as one table.
 
 Procedures are registered explicitly in ``PROCEDURES`` (name -> module with ``run`` and
-``Settings``). ``run_status`` takes a Vehicle, a CompiledVehicle or any reference
-``load_vehicle`` understands.
+``Settings``). ``run_status`` and every procedure's ``run`` take a Vehicle, a
+CompiledVehicle or any reference ``load_vehicle`` understands (``procedures.base.as_compiled``).
 """
 
 from __future__ import annotations
@@ -25,10 +25,9 @@ from bevtarget.procedures import (
     top_speed,
     wltc,
 )
-from bevtarget.procedures.base import Result
-from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
-from bevtarget.vehicle.load import load_vehicle
-from bevtarget.vehicle.schema import Vehicle
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.sim.run import Trace
 
 PROCEDURES: dict[str, ModuleType] = {
     "wltc": wltc,
@@ -108,6 +107,24 @@ def figure_unit(key: str) -> str:
 
 @dataclass(frozen=True)
 class Status:
+    """The status of one vehicle: every figure of the procedures run, with their traces.
+
+    Attributes
+    ----------
+    vehicle_name : str
+        The vehicle's name.
+    figures : dict[str, float or None]
+        Every figure by key, each key with its unit suffix (``wltc_range_km`` [km],
+        ``t_0_100kmh_s`` [s], ``wltc_consumption_battery_wh_per_km`` [Wh/km], ...; labels in
+        ``FIGURE_LABELS``); None = not reached, with the reason in ``reasons``.
+    reasons : dict[str, str]
+        Why a figure is None.
+    results : dict[str, Result]
+        Each procedure's own result (figures, traces, energy audits, info) by procedure name.
+    info : dict[str, Any]
+        Further facts, keyed ``"<procedure>.<name>"`` (e.g. ``"top_speed.top_speed_limiter"``).
+    """
+
     vehicle_name: str
     figures: dict[str, float | None]
     reasons: dict[str, str] = field(default_factory=dict)
@@ -122,18 +139,49 @@ class Status:
         ]
         return pd.DataFrame(rows)
 
+    @property
+    def traces(self) -> dict[str, Trace]:
+        """Every recorded run of every procedure, by trace name (``"wltc"``, ``"wot"``, ...)."""
+        out: dict[str, Trace] = {}
+        for res in self.results.values():
+            out.update(res.traces)
+        return out
+
+    def trace(self, name: str) -> Trace:
+        """The recorded run ``name`` (e.g. ``"wltc"``, ``"cs150"``, ``"wot"`` of the acceleration).
+
+        Parameters
+        ----------
+        name : str
+            A trace name; ``list(status.traces)`` lists them.
+
+        Returns
+        -------
+        Trace
+            Time series in SI units; ``.to_frame()`` gives a DataFrame with ``time_s``,
+            ``speed_mps``, ``distance_m``, ... one column per channel.
+
+        Raises
+        ------
+        InputError
+            Unknown name: the message lists the traces this status holds.
+        """
+        traces = self.traces
+        if name not in traces:
+            import difflib
+
+            close = difflib.get_close_matches(name, traces, n=1)
+            raise InputError([f"no trace '{name}' in the status of {self.vehicle_name}"
+                              + (f"; did you mean '{close[0]}'?" if close else "")
+                              + f"; available: {', '.join(traces) or '(none: no procedure with a trace was run)'}"])
+        return traces[name]
+
     def to_json_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"vehicle": self.vehicle_name}
         out.update({k: (None if v is None else float(v)) for k, v in self.figures.items()})
         out["reasons"] = dict(self.reasons)
         out["info"] = {k: v for k, v in self.info.items() if isinstance(v, str | int | float | dict | list)}
         return out
-
-
-def as_compiled(vehicle: Vehicle | CompiledVehicle | str) -> CompiledVehicle:
-    if isinstance(vehicle, CompiledVehicle):
-        return vehicle
-    return compile_vehicle(load_vehicle(vehicle))
 
 
 def static_figures(cv: CompiledVehicle) -> dict[str, float]:
@@ -147,13 +195,37 @@ def static_figures(cv: CompiledVehicle) -> dict[str, float]:
     }
 
 
-def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None = None,
+def run_status(vehicle: VehicleLike, tests: list[str] | None = None,
                settings: dict[str, Any] | None = None,
                on_progress: Callable[[int, int, str], None] | None = None) -> Status:
-    """Run the chosen procedures (default: all) and merge their figures.
+    """Run the chosen procedures (default: all) on one vehicle and merge their figures.
 
-    ``on_progress(done, total, name)`` is called before each procedure and once at the end
-    (``done == total``), for progress bars.
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle, or a reference to it: an example name (``"sedan"``), a ``.yaml``/``.toml``
+        file, an architecture code (``"5222211011021"``) or a vehicle definition folder.
+    tests : list[str], optional
+        Names from ``PROCEDURES`` (``"wltc"``, ``"cs150"``, ``"acceleration"``, ``"elasticity"``,
+        ``"top_speed"``, ``"gradeability"``, ``"charging"``, ``"power_limits"``); default all.
+    settings : dict[str, Settings], optional
+        Procedure name -> that procedure's ``Settings`` (time steps [s], speeds [km/h], ...);
+        the others run with their defaults.
+    on_progress : callable, optional
+        ``on_progress(done, total, name)``, called before each procedure and once at the end
+        (``done == total``), for progress bars.
+
+    Returns
+    -------
+    Status
+        ``.figures`` (unit-suffixed keys, plus the static ``curb_mass_kg``, ``test_mass_kg``,
+        ``usable_energy_kwh``, ``nominal_energy_kwh``, ``pack_mass_kg`` and
+        ``energy_audit_max_rel_error`` [-]), ``.reasons``, ``.trace(name)``, ``.to_frame()``.
+
+    Raises
+    ------
+    InputError
+        An unknown vehicle reference or test name (with the closest valid name).
     """
     cv = as_compiled(vehicle)
     names = list(PROCEDURES) if tests is None else list(tests)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bevtarget.procedures.base import Result
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle
@@ -50,7 +50,8 @@ def speed_limits_kmh(cv: CompiledVehicle) -> dict[str, float]:
     return out
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     soc = initial_soc(cv, None)
     tc = cv.p[L.T_AMB]
     vs = np.arange(1.0, settings.max_kmh + 5.0, 5.0) / 3.6

@@ -17,9 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from bevtarget.data.cycles import WLTC_PHASES_S, wltc_class3b
-from bevtarget.procedures.base import Result
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.procedures.charging import ac_charge_efficiency
-from bevtarget.sim.compile import CompiledVehicle
 from bevtarget.sim.run import run_cycle
 
 
@@ -29,7 +28,8 @@ class Settings:
     soc_start: float | None = None  # displayed SoC; None = full
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    cv = as_compiled(vehicle)
     cyc = wltc_class3b()
     r = run_cycle(cv, cyc, dt_s=settings.dt_s, soc_start=settings.soc_start, name="WLTC")
     tr = r.trace

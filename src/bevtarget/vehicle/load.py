@@ -21,6 +21,7 @@ from pydantic import BaseModel, ValidationError
 
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
+from bevtarget.errors import format_validation_error as _format_validation_error
 from bevtarget.vehicle.schema import Vehicle
 
 EXAMPLES_PACKAGE = "bevtarget.examples"
@@ -44,62 +45,9 @@ def example_path(name: str) -> Path:
     return Path(str(resources.files(EXAMPLES_PACKAGE).joinpath(f"{name}.yaml")))
 
 
-def _field_model(model: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel] | None:
-    """The pydantic model that owns the last element of ``loc``."""
-    cur: Any = model
-    for part in loc[:-1]:
-        if isinstance(part, int):
-            continue
-        if not (isinstance(cur, type) and issubclass(cur, BaseModel)) or part not in cur.model_fields:
-            return None
-        ann = cur.model_fields[part].annotation
-        nxt = None
-        for cand in getattr(ann, "__args__", (ann,)):
-            if isinstance(cand, type) and issubclass(cand, BaseModel):
-                nxt = cand
-        cur = nxt
-    return cur if isinstance(cur, type) and issubclass(cur, BaseModel) else None
-
-
-def _range_text(model: type[BaseModel] | None, name: str) -> str:
-    if model is None or name not in model.model_fields:
-        return ""
-    f = model.model_fields[name]
-    parts = []
-    for m in f.metadata:
-        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            v = getattr(m, attr, None)
-            if v is not None:
-                parts.append(f"{sym} {v}")
-    ann = getattr(f.annotation, "__name__", str(f.annotation))
-    txt = f"type {ann}"
-    if parts:
-        txt += ", allowed " + " and ".join(parts)
-    if f.description:
-        txt += f" ({f.description})"
-    return txt
-
-
 def format_validation_error(err: ValidationError, source: str, model: type[BaseModel] = Vehicle) -> list[str]:
-    lines = []
-    for e in err.errors():
-        loc = tuple(e["loc"])
-        path = ".".join(str(p) for p in loc) or "(top level)"
-        owner = _field_model(model, loc) if loc else model
-        name = str(loc[-1]) if loc else ""
-        if e["type"] == "extra_forbidden":
-            valid = list(owner.model_fields) if owner else []
-            close = difflib.get_close_matches(name, valid, n=1, cutoff=0.5)
-            hint = f"; did you mean '{close[0]}'?" if close else (f"; valid keys: {', '.join(valid)}" if valid else "")
-            lines.append(f"{source}: {path}: unknown key{hint}")
-        elif e["type"] == "missing":
-            lines.append(f"{source}: {path}: required field is missing ({_range_text(owner, name)})")
-        else:
-            got = e.get("input")
-            got_txt = f" (got {got!r})" if not isinstance(got, dict | list) else ""
-            rng = _range_text(owner, name)
-            lines.append(f"{source}: {path}: {e['msg']}{got_txt}" + (f"; {rng}" if rng else ""))
-    return lines
+    """``bevtarget.errors.format_validation_error`` with the vehicle schema as the default model."""
+    return _format_validation_error(err, source, model)
 
 
 def _model_of(annotation: Any) -> list[type]:
@@ -230,20 +178,8 @@ def dump_vehicle(vehicle: Vehicle, path: Path) -> None:
 
 
 def with_overrides(vehicle: Vehicle, overrides: dict[str, Any]) -> Vehicle:
-    """A copy of ``vehicle`` with dotted-path overrides, e.g. ``{"body.drag_coefficient": 0.25}``."""
-    data = vehicle.model_dump(mode="python")
-    for key, value in overrides.items():
-        cur = data
-        parts = key.split(".")
-        for part in parts[:-1]:
-            if not isinstance(cur, dict) or part not in cur or cur[part] is None:
-                raise InputError([f"override '{key}': '{part}' does not exist on this vehicle"])
-            cur = cur[part]
-        if not isinstance(cur, dict) or parts[-1] not in cur:
-            valid = list(cur) if isinstance(cur, dict) else []
-            close = difflib.get_close_matches(parts[-1], valid, n=1)
-            raise InputError(
-                [f"override '{key}': unknown field '{parts[-1]}'" + (f"; did you mean '{close[0]}'?" if close else "")]
-            )
-        cur[parts[-1]] = value
-    return parse_vehicle(data, f"{vehicle.name} with overrides")
+    """A copy of ``vehicle`` with dotted-path overrides; the same as ``vehicle.with_overrides(overrides)``.
+
+    See ``bevtarget.vehicle.schema.Vehicle.with_overrides``.
+    """
+    return vehicle.with_overrides(overrides)

@@ -11,12 +11,54 @@ unit-suffixed axes.
 
 from __future__ import annotations
 
-from typing import Literal
+import difflib
+from collections.abc import Mapping
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
+from bevtarget.errors import InputError, format_validation_error
+
+
+def apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Set dotted-path values in a nested mapping (a dumped model), in place, and return it.
+
+    Parameters
+    ----------
+    data : dict
+        A nested mapping such as ``Vehicle.model_dump(mode="python")``.
+    overrides : Mapping[str, Any]
+        Dotted field path -> new value, e.g. ``{"body.drag_coefficient": 0.25}`` (each value in
+        the unit its field name states; a whole sub-model may be given as a mapping, or None
+        to remove an optional one such as ``"front.drive"``).
+
+    Returns
+    -------
+    dict
+        ``data``, changed. Nothing is validated here.
+
+    Raises
+    ------
+    InputError
+        A path that does not exist, with the closest valid field name.
+    """
+    for key, value in overrides.items():
+        cur: Any = data
+        parts = key.split(".")
+        for part in parts[:-1]:
+            if not isinstance(cur, dict) or part not in cur or cur[part] is None:
+                raise InputError([f"override '{key}': '{part}' does not exist on this vehicle"])
+            cur = cur[part]
+        if not isinstance(cur, dict) or parts[-1] not in cur:
+            valid = list(cur) if isinstance(cur, dict) else []
+            close = difflib.get_close_matches(parts[-1], valid, n=1)
+            raise InputError(
+                [f"override '{key}': unknown field '{parts[-1]}'" + (f"; did you mean '{close[0]}'?" if close else "")]
+            )
+        cur[parts[-1]] = value
+    return data
 
 
 class Strict(BaseModel):
@@ -237,6 +279,34 @@ class Vehicle(Strict):
     charger: Charger = Charger()
     thermal: Thermal = Thermal()
     control: Control = Control()
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Vehicle:
+        """A validated copy of this vehicle with some fields changed.
+
+        Parameters
+        ----------
+        overrides : Mapping[str, Any]
+            Dotted field path -> new value, each in the unit its field name states (SI):
+            ``{"body.drag_coefficient": 0.25, "body.curb_mass_kg": 2100.0,
+            "battery.pack.cells_parallel": 3}``. A whole sub-model may be given as a mapping,
+            or None to remove an optional one (``{"front.drive": None}``).
+
+        Returns
+        -------
+        Vehicle
+            A new vehicle; this one is unchanged (vehicles are frozen).
+
+        Raises
+        ------
+        InputError
+            One line per problem: a path that does not exist (with the closest field name) or a
+            value outside its field's allowed range.
+        """
+        data = apply_overrides(self.model_dump(mode="python"), overrides)
+        try:
+            return type(self).model_validate(data)
+        except ValidationError as err:
+            raise InputError(format_validation_error(err, f"{self.name} with overrides", type(self))) from None
 
     @model_validator(mode="after")
     def _check(self) -> Vehicle:
