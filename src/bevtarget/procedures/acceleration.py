@@ -23,6 +23,19 @@ MPH = 0.44704
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the wide-open-throttle run.
+
+    Attributes
+    ----------
+    dt_s : float
+        Time step [s].
+    end_speed_kmh : float
+        The run stops at this speed [km/h] once the quarter mile is also covered.
+    max_time_s : float
+        Longest run [s].
+    soc_start : float or None
+        Displayed state of charge at the start [-] (0 = ``soc_min``, 1 = ``soc_max``); None = full.
+    """
     dt_s: float = 0.01
     end_speed_kmh: float = 300.0
     max_time_s: float = 60.0
@@ -30,6 +43,23 @@ class Settings:
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """Wide-open throttle from standstill on the flat, full battery unless told otherwise.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Time step [s], end speed [km/h], longest run [s], starting SoC [-].
+
+    Returns
+    -------
+    Result
+        Figures ``rollout_1ft_s``, ``t_0_60mph_s``, ``t_0_100kmh_s``, ``t_0_200kmh_s``,
+        ``t_0_300kmh_s`` (each also ``..._excl_rollout_s``) [s], ``quarter_mile_s`` [s],
+        ``quarter_mile_exit_speed_kmh`` [km/h], ``max_acceleration_mps2`` [m/s²]; None with the
+        reason where a speed or distance is not reached. Trace ``"wot"``.
+    """
     cv = as_compiled(vehicle)
     r = run_wot(cv, stop_speed_mps=settings.end_speed_kmh / 3.6, stop_distance_m=QUARTER_MILE_M + 1.0,
                 dt_s=settings.dt_s, max_time_s=settings.max_time_s, soc_start=settings.soc_start, name="WOT 0-300 km/h")

@@ -30,6 +30,26 @@ def _one(job: tuple[Any, list[str] | None]) -> dict[str, Any]:
 
 def status_table(vehicles: list[Vehicle | str], tests: list[str] | None = None, *, workers: int | None = None,
                  scheduler: str | None = None) -> pd.DataFrame:
+    """The status of many vehicles, one row each, computed in parallel.
+
+    Parameters
+    ----------
+    vehicles : list of Vehicle or str
+        Vehicles or references ``load_vehicle`` understands (example names, files,
+        architecture codes, vehicle definition folders).
+    tests : list[str], optional
+        Names from ``PROCEDURES``; default all.
+    workers : int, optional
+        Local worker processes; default from ``bevtarget.parallel``.
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://HOST:8786``) to run on a cluster instead.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Column ``vehicle`` (the name), then one column per figure (unit-suffixed keys, as
+        ``Status.figures``; NaN/None where not reached), rows in the order of ``vehicles``.
+    """
     jobs = [(v, tests) for v in vehicles]
     rows: list[dict[str, Any] | None] = [None] * len(jobs)
     for i, row in map_unordered(_one, jobs, workers=workers, scheduler=scheduler, chunk_size=1):

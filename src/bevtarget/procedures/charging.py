@@ -20,6 +20,17 @@ from bevtarget.sim.run import EnergyAudit, initial_soc
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the AC and DC charges.
+
+    Attributes
+    ----------
+    soc_from : float
+        Displayed state of charge at the start [-] (0 = ``soc_min``, 1 = ``soc_max``).
+    soc_to : float
+        Displayed state of charge at the end [-].
+    dt_s : float
+        Time step [s].
+    """
     soc_from: float = 0.05
     soc_to: float = 0.85
     dt_s: float = 5.0
@@ -47,6 +58,24 @@ def ac_charge_efficiency(cv: CompiledVehicle) -> float:
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """AC (on-board charger) and DC (station) charge from ``soc_from`` to ``soc_to``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Displayed SoC window [-] and time step [s].
+
+    Returns
+    -------
+    Result
+        Figures ``charge_ac_5_85_min``, ``charge_dc_5_85_min`` [min] (None if the BMS limit
+        reaches zero first), ``charge_ac_grid_energy_kwh``, ``charge_dc_grid_energy_kwh``,
+        ``charge_ac_loss_kwh``, ``charge_dc_loss_kwh`` [kWh], ``charge_dc_peak_power_kw``,
+        ``charge_dc_mean_power_kw`` [kW] at the battery. ``info``: the sampled charge traces
+        (``ac_trace``, ``dc_trace``), what limited each charge, efficiencies [-]. No ``Trace``.
+    """
     cv = as_compiled(vehicle)
     figures: dict = {}
     reasons: dict = {}

@@ -15,12 +15,40 @@ from bevtarget.sim.run import run_cycle
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the constant-speed run.
+
+    Attributes
+    ----------
+    speed_kmh : float
+        Speed held [km/h]; names the figures (``cs150_...`` at 150 km/h).
+    duration_s : float
+        Length of the run [s].
+    dt_s : float
+        Time step [s].
+    """
     speed_kmh: float = 150.0
     duration_s: float = 600.0
     dt_s: float = 1.0
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """Hold ``speed_kmh`` on the flat for ``duration_s`` from a full battery.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Speed [km/h], duration [s], time step [s].
+
+    Returns
+    -------
+    Result
+        Figures ``cs150_consumption_wh_per_km`` [Wh/km] (chemical energy at the battery per
+        km) and ``cs150_range_km`` [km] (usable energy / consumption), the prefix following
+        ``speed_kmh``; None with the reason if the speed cannot be held within 2 km/h. Trace
+        ``"cs150"``.
+    """
     cv = as_compiled(vehicle)
     tag = f"cs{int(settings.speed_kmh)}"
     v = settings.speed_kmh / 3.6

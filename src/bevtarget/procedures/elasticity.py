@@ -18,12 +18,38 @@ DEFAULT_PAIRS_KMH = ((80, 120), (100, 140), (100, 200), (40, 70), (60, 130), (80
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the elasticity runs.
+
+    Attributes
+    ----------
+    pairs_kmh : tuple of (float, float)
+        (v1, v2) pairs [km/h]: one wide-open-throttle run from a steady v1 to v2 each.
+    dt_s : float
+        Time step [s].
+    max_time_s : float
+        Longest run [s].
+    """
     pairs_kmh: tuple[tuple[float, float], ...] = DEFAULT_PAIRS_KMH
     dt_s: float = 0.02
     max_time_s: float = 40.0
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """Wide-open throttle from a steady v1 to v2, for each pair of ``settings.pairs_kmh``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Speed pairs [km/h], time step [s], longest run [s].
+
+    Returns
+    -------
+    Result
+        Figures ``t_<v1>_<v2>kmh_s`` [s] (e.g. ``t_80_120kmh_s``); None with the reason where
+        v2 is above the top speed or not reached. One trace per pair, named like its figure.
+    """
     cv = as_compiled(vehicle)
     figures: dict = {}
     reasons: dict = {}

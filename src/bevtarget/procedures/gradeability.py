@@ -27,6 +27,21 @@ from bevtarget.sim.run import initial_soc, run_cycle
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the gradeability search.
+
+    Attributes
+    ----------
+    hold_speed_kmh : float
+        Speed of the hold run [km/h].
+    hold_duration_s : float
+        Length of the hold run [s].
+    dt_s : float
+        Time step of the hold runs [s] (constant speed: thermal time constants are minutes).
+    iterations : int
+        Most runs of the root finder [-].
+    grade_tolerance : float
+        Bracket width at which the root finder stops [-] (tan of the slope angle; 0.002 = 0.2 % grade).
+    """
     hold_speed_kmh: float = 50.0
     hold_duration_s: float = 600.0
     dt_s: float = 2.0  # constant speed: thermal time constants are minutes
@@ -60,6 +75,22 @@ def hold_margin(cv: CompiledVehicle, grade: float, s: Settings) -> tuple[float, 
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """Steepest grade the car starts on, and steepest it holds at speed without derating.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Hold speed [km/h] and duration [s], time step [s], root-finder iterations [-] and
+        tolerance [-].
+
+    Returns
+    -------
+    Result
+        Figures ``max_launch_grade_pct`` and ``max_hold_grade_pct`` [%] (100 tan of the slope
+        angle); ``info["hold_limited_by"]`` says what ends the hold. No traces.
+    """
     cv = as_compiled(vehicle)
     lo, hi = 0.0, 2.0
     if launch_margin(cv, 0.0) <= 0:

@@ -17,6 +17,21 @@ from bevtarget.sim.run import moving_average_max, run_wot
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the battery peak test.
+
+    Attributes
+    ----------
+    temp_c : float
+        Cell and ambient temperature [°C].
+    soc_start : float
+        Displayed state of charge at the start [-] (0 = ``soc_min``, 1 = ``soc_max``).
+    window_s : float
+        Averaging window of the peak figures [s].
+    duration_s : float
+        Length of the wide-open-throttle run [s].
+    dt_s : float
+        Time step [s].
+    """
     temp_c: float = 35.0
     soc_start: float = 0.5
     window_s: float = 3.0
@@ -25,6 +40,22 @@ class Settings:
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """Wide-open throttle from standstill with the cells and ambient at ``temp_c``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Temperature [°C], starting SoC [-], window [s], duration [s], time step [s].
+
+    Returns
+    -------
+    Result
+        Figures ``peak_battery_power_3s_kw`` [kW], ``peak_battery_current_3s_a`` [A] (largest
+        ``window_s`` means at the pack terminals), ``min_pack_voltage_v`` [V],
+        ``peak_mech_power_3s_kw`` [kW] (motor shafts). Trace ``"peak_power"``.
+    """
     cv = as_compiled(vehicle)
     p = cv.p.copy()
     p[L.T_AMB] = settings.temp_c

@@ -25,6 +25,13 @@ LIMIT_TEXT = {1: "traction", 2: "motor power/torque", 3: "battery power (BMS)", 
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the top-speed search.
+
+    Attributes
+    ----------
+    max_kmh : float
+        Upper end of the speed scan [km/h].
+    """
     max_kmh: float = 500.0
 
 
@@ -51,6 +58,22 @@ def speed_limits_kmh(cv: CompiledVehicle) -> dict[str, float]:
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """Highest speed where the largest tractive force balances the flat road load.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Upper end of the scan [km/h].
+
+    Returns
+    -------
+    Result
+        Figure ``top_speed_kmh`` [km/h] (None if the car cannot move on the flat);
+        ``info["top_speed_limiter"]`` (traction, motor, battery, speed limit or governor) and
+        ``info["speed_limits_kmh"]`` [km/h]. No traces.
+    """
     cv = as_compiled(vehicle)
     soc = initial_soc(cv, None)
     tc = cv.p[L.T_AMB]

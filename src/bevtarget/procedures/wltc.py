@@ -24,11 +24,38 @@ from bevtarget.sim.run import run_cycle
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the WLTC run.
+
+    Attributes
+    ----------
+    dt_s : float
+        Time step [s]; the trace is defined at 1 Hz and linear in between (MODEL.md, convergence test).
+    soc_start : float or None
+        Displayed state of charge at the start [-] (0 = ``soc_min``, 1 = ``soc_max``); None = full.
+    """
     dt_s: float = 1.0  # the trace is defined at 1 Hz and linear in between; see MODEL.md (convergence test)
     soc_start: float | None = None  # displayed SoC; None = full
 
 
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """One WLTC class 3b from a full battery at the vehicle's ambient temperature.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Time step [s], starting SoC [-].
+
+    Returns
+    -------
+    Result
+        Figures ``wltc_consumption_battery_wh_per_km`` and ``wltc_consumption_grid_wh_per_km``
+        [Wh/km], ``wltc_range_km`` [km], ``wltc_powertrain_efficiency`` [-],
+        ``wltc_front_torque_share`` [-], ``wltc_max_speed_error_kmh`` [km/h],
+        ``wltc_distance_km`` [km], ``wltc_regen_recovered_wh_per_km`` [Wh/km] and the
+        consumption of each phase ``wltc_<phase>_consumption_wh_per_km`` [Wh/km]. Trace ``"wltc"``.
+    """
     cv = as_compiled(vehicle)
     cyc = wltc_class3b()
     r = run_cycle(cv, cyc, dt_s=settings.dt_s, soc_start=settings.soc_start, name="WLTC")

@@ -115,6 +115,21 @@ def usable_energy_wh(v: Vehicle) -> float:
 
 
 def compile_vehicle(v: Vehicle) -> CompiledVehicle:
+    """The numeric form of a vehicle that the kernels take; derived quantities computed once.
+
+    Parameters
+    ----------
+    v : Vehicle
+        A validated vehicle (``load_vehicle``); to compile a reference string use
+        ``bevtarget.procedures.base.as_compiled``.
+
+    Returns
+    -------
+    CompiledVehicle
+        ``.p`` (flat float64 parameter vector, SI; layout in ``sim/layout.py``), ``.maps``
+        (the maps as arrays), ``.usable_energy_wh`` [Wh], ``.nominal_energy_wh`` [Wh],
+        ``.pack_mass_kg`` [kg], ``.vehicle`` (the source ``Vehicle``).
+    """
     b, cell, pack = v.body, v.battery.cell, v.battery.pack
     m_test = b.curb_mass_kg + b.driver_mass_kg + b.payload_kg
     pf, mf = _axle_params(v, v.front)

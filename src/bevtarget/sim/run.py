@@ -37,7 +37,26 @@ SINKS = ["battery_loss", "inverter_loss", "motor_loss", "transmission_loss", "sl
 
 @dataclass(frozen=True)
 class Trace:
-    """A recorded run: ``data`` is (samples, channels) with the channels of ``layout.CHANNELS``."""
+    """A recorded run: one row per time step plus the final state, one column per channel.
+
+    Attributes
+    ----------
+    name : str
+        Name of the run (``"WLTC"``, ``"WOT 0-300 km/h"``, ...).
+    data : numpy.ndarray
+        (samples, channels) array, SI units as the channel names state (``time_s`` [s],
+        ``speed_mps`` [m/s], ``distance_m`` [m], ``battery_power_w`` [W], ``cell_temp_c``
+        [°C], ...); the channels of ``layout.CHANNELS``.
+    channels : tuple[str, ...]
+        Column names of ``data``.
+    labels : dict[str, str]
+        Channel -> display label with its unit.
+
+    Examples
+    --------
+    ``trace["speed_mps"]`` is one channel as an array; ``trace.to_frame()`` a DataFrame with
+    one column per channel.
+    """
 
     name: str
     data: np.ndarray
@@ -53,6 +72,22 @@ class Trace:
 
 @dataclass(frozen=True)
 class DriveRun:
+    """A drive run: its trace, energy integrals and counters.
+
+    Attributes
+    ----------
+    trace : Trace
+        The recorded channels.
+    energy_j : numpy.ndarray
+        Energy integrals [J] in the order of ``layout.ENERGY_NAMES``; ``energy_wh(name)`` gives one in Wh.
+    counters : numpy.ndarray
+        Event counters (e.g. clamped map lookups, ``clamped_lookups``).
+    steps : int
+        Time steps run [-].
+    dt_s : float
+        Time step [s].
+    """
+
     trace: Trace
     energy_j: np.ndarray
     counters: np.ndarray

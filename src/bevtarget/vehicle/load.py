@@ -141,7 +141,28 @@ def read_mapping(path: Path) -> Any:
 
 
 def load_vehicle(ref: str | Path | Vehicle) -> Vehicle:
-    """Load a vehicle from a file, an example name, or a registered reference."""
+    """Load a vehicle from a file, an example name, or a registered reference.
+
+    Parameters
+    ----------
+    ref : str, pathlib.Path or Vehicle
+        One of: a ``.yaml``/``.yml``/``.toml`` vehicle file (map fields may name ``.csv`` files
+        beside it); a shipped example (``"sedan"``; ``example_names()`` lists them); an
+        architecture code (``"5222211011021"``, composed from the catalog); a vehicle
+        definition folder (one Excel workbook per component). A ``Vehicle`` is returned as it is.
+
+    Returns
+    -------
+    Vehicle
+        Validated; every value SI with its unit in its field name (``curb_mass_kg``,
+        ``peak_power_w``), ``sources`` naming where each value comes from.
+
+    Raises
+    ------
+    InputError
+        One line per problem: the file, the field, what is wrong and the allowed range, or,
+        for an unknown reference, what references are accepted (with the closest example name).
+    """
     if isinstance(ref, Vehicle):
         return ref
     s = str(ref)
