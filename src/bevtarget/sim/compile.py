@@ -42,6 +42,24 @@ Maps = namedtuple(
 
 @dataclass(frozen=True)
 class CompiledVehicle:
+    """A vehicle in the numeric form the kernels take (``compile_vehicle``).
+
+    Attributes
+    ----------
+    vehicle : Vehicle
+        The validated vehicle it was compiled from.
+    p : numpy.ndarray
+        Flat float64 parameter vector, SI (indices in ``sim/layout.py``).
+    maps : Maps
+        The maps as arrays (namedtuple; numba reads it natively).
+    usable_energy_wh : float
+        Usable battery energy (UBE) [Wh]: chemical energy of the usable SoC window.
+    pack_mass_kg : float
+        Battery pack mass [kg].
+    nominal_energy_wh : float
+        Cells x capacity x nominal voltage [Wh].
+    """
+
     vehicle: Vehicle
     p: np.ndarray
     maps: tuple
