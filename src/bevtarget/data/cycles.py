@@ -3,6 +3,13 @@
 WLTC class 3b: UN GTR No. 15 Annex 1 / Regulation (EU) 2017/1151 Sub-Annex 1; 1 Hz,
 0-1800 s, speed in km/h with one decimal. Checksum: the sum of the speed samples is
 83758.6 km/h; distance about 23.27 km; maximum 131.3 km/h.
+
+EPA cycles (US public domain, 40 CFR Part 86 Appendix I): the Urban Dynamometer Driving
+Schedule (UDDS, "FTP-72", 1369 s, 7.45 mi, maximum 56.7 mph) and the Highway Fuel Economy
+Driving Schedule (HWFET / HFEDS, 765 s, 10.26 mi, maximum 59.9 mph), 1 Hz, speed in mph with
+one decimal as in the regulation's tables (the values as distributed in FASTSim 3.1.0's cycle
+resources, rounded back to the regulation's 0.1 mph). Checksums (sum of the speed samples):
+UDDS 26821.4 mph, HWFET 36924.1 mph; tested in tests/test_cycles.py.
 """
 
 from __future__ import annotations
@@ -14,6 +21,9 @@ from importlib import resources
 import numpy as np
 
 WLTC_CHECKSUM_KMH = 83758.6
+UDDS_CHECKSUM_MPH = 26821.4
+HWFET_CHECKSUM_MPH = 36924.1
+MPH_TO_MPS = 0.44704  # exact, by definition of the international mile
 WLTC_PHASES_S = {"low": (0, 589), "medium": (589, 1022), "high": (1022, 1477), "extra_high": (1477, 1800)}
 
 
@@ -39,6 +49,50 @@ def wltc_class3b() -> Cycle:
         data = np.loadtxt(fh, delimiter=",", skiprows=1)
     t, v = data[:, 0], data[:, 1] / 3.6
     return Cycle("WLTC class 3b", t, v, np.zeros_like(t))
+
+
+def _epa_cycle(file: str, name: str) -> Cycle:
+    with resources.files("bevtarget.data").joinpath(file).open() as fh:
+        data = np.loadtxt(fh, delimiter=",", skiprows=1)
+    t, v = data[:, 0], data[:, 1] * MPH_TO_MPS
+    return Cycle(name, t, v, np.zeros_like(t))
+
+
+@functools.lru_cache(maxsize=1)
+def udds() -> Cycle:
+    """EPA Urban Dynamometer Driving Schedule (40 CFR 86 Appendix I(a)), 1369 s, 7.45 mi."""
+    return _epa_cycle("udds.csv", "UDDS")
+
+
+@functools.lru_cache(maxsize=1)
+def hwfet() -> Cycle:
+    """EPA Highway Fuel Economy Driving Schedule (40 CFR 600 Appendix I), 765 s, 10.26 mi."""
+    return _epa_cycle("hwfet.csv", "HWFET")
+
+
+@functools.lru_cache(maxsize=1)
+def wltc_city() -> Cycle:
+    """The WLTP city cycle of class 3b: the Low and Medium phases of the WLTC (0-1022 s),
+    UN GTR No. 15 Annex 8 §3.4.4.2 (the second half of each dynamic segment of the STP)."""
+    w = wltc_class3b()
+    end = WLTC_PHASES_S["medium"][1]
+    m = w.time_s <= end
+    return Cycle("WLTC city (Low + Medium)", w.time_s[m], w.speed_mps[m], w.grade[m])
+
+
+def concatenate(name: str, *cycles: Cycle) -> Cycle:
+    """Cycles one after the other (each starts where the previous ended; the joint sample is
+    shared, so every cycle must end and start at standstill)."""
+    ts, vs, gs = [cycles[0].time_s], [cycles[0].speed_mps], [cycles[0].grade]
+    t_end = float(cycles[0].time_s[-1])
+    for c in cycles[1:]:
+        if c.speed_mps[0] != 0.0 or vs[-1][-1] != 0.0:
+            raise ValueError("cycles can only be joined at standstill")
+        ts.append(c.time_s[1:] - c.time_s[0] + t_end)
+        vs.append(c.speed_mps[1:])
+        gs.append(c.grade[1:])
+        t_end = float(ts[-1][-1])
+    return Cycle(name, np.concatenate(ts), np.concatenate(vs), np.concatenate(gs))
 
 
 def constant_speed(speed_mps: float, duration_s: float, grade: float = 0.0, name: str = "constant speed") -> Cycle:

@@ -20,10 +20,12 @@ from bevtarget.procedures import (
     charging,
     constant_speed,
     elasticity,
+    epa,
     gradeability,
     power_limits,
     top_speed,
     wltc,
+    wltp,
 )
 from bevtarget.procedures.base import Result
 from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
@@ -32,6 +34,8 @@ from bevtarget.vehicle.schema import Vehicle
 
 PROCEDURES: dict[str, ModuleType] = {
     "wltc": wltc,
+    "wltp": wltp,
+    "epa": epa,
     "cs150": constant_speed,
     "acceleration": acceleration,
     "elasticity": elasticity,
@@ -60,6 +64,17 @@ FIGURE_LABELS: dict[str, str] = {
     "wltc_medium_consumption_wh_per_km": "WLTC Medium phase consumption [Wh/km]",
     "wltc_high_consumption_wh_per_km": "WLTC High phase consumption [Wh/km]",
     "wltc_extra_high_consumption_wh_per_km": "WLTC Extra High phase consumption [Wh/km]",
+    "wltp_test_mass_kg": "WLTP test mass (class 3: MRO + 25 kg + 15 % of the max load) [kg]",
+    "wltp_range_km": "WLTP range, shortened test procedure (PER) [km]",
+    "wltp_city_range_km": "WLTP city range, shortened test procedure [km]",
+    "wltp_consumption_battery_wh_per_km": "WLTP consumption at the battery terminals (EC_DC) [Wh/km]",
+    "wltp_consumption_grid_wh_per_km": "WLTP consumption from the grid (EC_AC) [Wh/km]",
+    "wltp_usable_energy_kwh": "WLTP usable battery energy measured in the STP (UBE_STP) [kWh]",
+    "epa_city_consumption_grid_wh_per_km": "EPA city consumption from the grid, label [Wh/km]",
+    "epa_highway_consumption_grid_wh_per_km": "EPA highway consumption from the grid, label [Wh/km]",
+    "epa_range_km": "EPA label range, combined (2-cycle, x 0.7) [km]",
+    "epa_city_range_km": "EPA label range, city [km]",
+    "epa_highway_range_km": "EPA label range, highway [km]",
     "cs150_consumption_wh_per_km": "Consumption at 150 km/h [Wh/km]",
     "cs150_range_km": "Range at 150 km/h [km]",
     "rollout_1ft_s": "One-foot rollout [s]",

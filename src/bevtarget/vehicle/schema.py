@@ -28,6 +28,10 @@ class Body(Strict):
     curb_mass_kg: float = Field(gt=300, le=10000, description="curb (empty) mass, EU definition without driver")
     driver_mass_kg: float = Field(75.0, ge=0, le=300, description="added for every driving test (test mass = curb + driver + payload)")
     payload_kg: float = Field(0.0, ge=0, le=3000, description="extra test load, e.g. WLTP's 15 % of max payload")
+    max_laden_mass_kg: float | None = Field(
+        None, gt=300, le=12000, description="technically permissible maximum laden mass (LM) for the WLTP test mass; "
+        "None: the maximum vehicle load is estimated (procedures/wltp.py)")
+    optional_equipment_mass_kg: float = Field(0.0, ge=0, le=1000, description="optional equipment (MO) of the WLTP test mass")
     drag_coefficient: float = Field(gt=0.05, lt=1.5, description="Cx [-]")
     frontal_area_m2: float = Field(gt=0.5, lt=10)
     cg_height_m: float = Field(gt=0.1, lt=2.0)
@@ -36,6 +40,16 @@ class Body(Strict):
     wheel_inertia_kgm2: float = Field(1.2, ge=0, le=10, description="per wheel, tire + rim + hub + brake disc")
     air_density_kg_per_m3: float = Field(1.204, gt=0.5, lt=1.6, description="ambient air (20 °C, 1013 hPa)")
     ambient_temp_c: float = Field(23.0, ge=-40, le=55)
+
+    @model_validator(mode="after")
+    def _check_laden(self) -> Body:
+        if self.max_laden_mass_kg is not None:
+            floor = self.curb_mass_kg + 75.0 + self.optional_equipment_mass_kg + 25.0
+            if self.max_laden_mass_kg < floor:
+                raise ValueError(
+                    f"max_laden_mass_kg {self.max_laden_mass_kg:g} kg is below the mass in running order + optional "
+                    f"equipment + 25 kg = {floor:g} kg; allowed: >= {floor:g} kg")
+        return self
 
 
 class SlipCurve(Strict):

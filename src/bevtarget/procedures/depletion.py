@@ -1,0 +1,280 @@
+"""Full-depletion test sequences: dynamic cycles and constant-speed segments from a full
+battery until the break-off, with the state (SoC, cell and motor temperature) carried from
+one segment to the next.
+
+This is the common engine of the regulations' BEV range tests: the WLTP shortened test
+procedure (STP, UN GTR No. 15 Annex 8 §3.4.4.2 / Reg. (EU) 2017/1151 Sub-Annex 8) and the
+EPA multi-cycle test (MCT, SAE J1634 §8, referenced by 40 CFR 600.116-12). Both alternate
+dynamic cycles, whose energy consumptions are the results, with constant-speed segments that
+deplete the battery quickly; the test ends at the break-off criterion.
+
+Simulation conventions (docs/MODEL.md §"Type-approval range"):
+
+* Energy is the DC energy at the battery terminals (``battery_power_w``), as the regulations
+  measure it (a DC wattmeter at the REESS terminals: GTR 15 Annex 8 Appendix 3; SAE J1634
+  §4.2); the chemical energy (terminal + internal loss) is reported beside it.
+* Break-off: the battery reaches the bottom of its usable window (``soc_min``), where the BMS
+  of a real car stops delivering traction power; the regulation's criterion is the car no
+  longer following the speed (GTR 15 Annex 8 §3.4.4.2.3), which happens at that moment.
+* Constant-speed segments run at a 10 s step (steady state: the road load does not change;
+  only the battery and thermal states evolve, on time constants of minutes), the ramps to and
+  from the constant speed at 1 s. The soaks between segments (up to 30 min in the
+  regulations) are not simulated beyond resetting the battery's RC polarisation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from bevtarget.data.cycles import Cycle, from_arrays
+from bevtarget.sim import kernel as K
+from bevtarget.sim import layout as L
+from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
+from bevtarget.sim.run import EnergyAudit, displayed_soc, run_cycle
+from bevtarget.vehicle.load import with_overrides
+
+G = 9.80665  # standard gravity [m/s²]
+RAMP_ACCEL_MPS2 = 1.0  # ramp to / from the constant speed [m/s²]: engineering choice (~0.1 g)
+
+
+@dataclass(frozen=True)
+class State:
+    """Battery and drive state between segments (absolute SoC, temperatures in °C)."""
+
+    soc: float
+    cell_temp_c: float
+    motor_temp_c: float
+
+
+@dataclass(frozen=True)
+class Segment:
+    """What one segment drew and drove.
+
+    ``terminal_wh``: DC energy out of the battery terminals [Wh] (negative = charged);
+    ``chemical_wh``: terminal energy + battery internal loss [Wh]; ``distance_m`` [m];
+    ``max_speed_error_kmh``: largest |speed - reference| over the segment [km/h];
+    ``parts``: for a joined cycle, (name, terminal_wh, distance_m) of each part;
+    ``broke_off``: True when the segment ended at the break-off criterion.
+    """
+
+    name: str
+    terminal_wh: float
+    chemical_wh: float
+    distance_m: float
+    duration_s: float
+    max_speed_error_kmh: float
+    end: State
+    audit: EnergyAudit
+    parts: tuple[tuple[str, float, float], ...] = ()
+    broke_off: bool = False
+
+
+def _state_at(tr, i: int, frac: float = 0.0) -> State:
+    """State at trace row i (+ frac of the step to row i+1)."""
+    def at(ch: str) -> float:
+        y = tr[ch]
+        j = min(i + 1, y.size - 1)
+        return float(y[i] + frac * (y[j] - y[i]))
+    return State(at("soc"), at("cell_temp_c"), max(at("motor_temp_front_c"), at("motor_temp_rear_c")))
+
+
+def _cumulative(tr, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cumulative terminal and chemical energy [Wh] at every trace row (row 0 = 0)."""
+    p_term = tr["battery_power_w"][:-1]
+    p_chem = p_term + tr["battery_loss_w"][:-1]
+    z = np.zeros(1)
+    return (np.concatenate([z, np.cumsum(p_term)]) * dt_s / 3600.0,
+            np.concatenate([z, np.cumsum(p_chem)]) * dt_s / 3600.0)
+
+
+def drive_cycle(cv: CompiledVehicle, cycle: Cycle, start: State, *, parts: dict[str, tuple[float, float]] | None = None,
+                dt_s: float = 1.0, name: str | None = None) -> Segment:
+    """Follow a speed trace from ``start``; ``parts``: name -> (t_from, t_to) [s] to split the energy."""
+    r = run_cycle(cv, cycle, dt_s=dt_s, soc_start=float(displayed_soc(cv, start.soc)), cell_temp_c=start.cell_temp_c,
+                  motor_temp_c=start.motor_temp_c, name=cycle.name)
+    tr = r.trace
+    e_term, e_chem = _cumulative(tr, dt_s)
+    t, x = tr["time_s"], tr["distance_m"]
+    split = []
+    for pname, (a, b) in (parts or {}).items():
+        split.append((pname, float(np.interp(b, t, e_term) - np.interp(a, t, e_term)),
+                      float(np.interp(b, t, x) - np.interp(a, t, x))))
+    err = float(np.abs(tr["speed_mps"][:-1] - tr["speed_ref_mps"][:-1]).max() * 3.6)
+    return Segment(name or cycle.name, float(e_term[-1]), float(e_chem[-1]), r.distance_m, float(t[-1]), err,
+                   _state_at(tr, tr.data.shape[0] - 1), r.audit(), tuple(split))
+
+
+def _ramp(speed_from: float, speed_to: float) -> Cycle:
+    dur = max(abs(speed_to - speed_from) / RAMP_ACCEL_MPS2, 1.0)
+    n = int(np.ceil(dur))
+    t = np.arange(n + 1, dtype=float)
+    v = speed_from + (speed_to - speed_from) * np.minimum(t / dur, 1.0)
+    return from_arrays("ramp", t, v)
+
+
+def drive_constant(cv: CompiledVehicle, speed_mps: float, start: State, *, soc_stop: float, max_duration_s: float,
+                   name: str, ramp_down: bool = True, dt_s: float = 10.0) -> Segment:
+    """Accelerate to ``speed_mps``, hold it until the absolute SoC falls to ``soc_stop`` (or for
+    ``max_duration_s``), then (``ramp_down``) decelerate to standstill. A segment that ends at
+    the bottom of the usable window (``soc_stop <= soc_min``) is marked ``broke_off`` and has no
+    ramp down: the regulations count the energy up to the break-off."""
+    up = drive_cycle(cv, _ramp(0.0, speed_mps), start)
+    # hold: a long constant-speed run at the coarse step, cut where the SoC reaches soc_stop
+    n = max(int(np.ceil(max_duration_s / dt_s)), 1)
+    hold = from_arrays(name, [0.0, n * dt_s], [speed_mps, speed_mps])
+    rr = run_cycle(cv, hold, dt_s=dt_s, soc_start=float(displayed_soc(cv, up.end.soc)), v0_mps=speed_mps,
+                   cell_temp_c=up.end.cell_temp_c, motor_temp_c=up.end.motor_temp_c, name=name)
+    tr = rr.trace
+    e_term, e_chem = _cumulative(tr, dt_s)
+    soc = tr["soc"]
+    below = np.nonzero(soc <= soc_stop)[0]
+    if below.size:
+        i = max(int(below[0]) - 1, 0)
+        frac = 0.0 if soc[i] == soc[i + 1] else float(np.clip((soc[i] - soc_stop) / (soc[i] - soc[i + 1]), 0, 1))
+        cut = True
+    else:
+        i, frac, cut = soc.size - 2, 1.0, False
+
+    def upto(y: np.ndarray) -> float:
+        return float(y[i] + frac * (y[i + 1] - y[i]))
+
+    end = _state_at(tr, i, frac)
+    err = float(np.abs(tr["speed_mps"][: i + 1] - speed_mps).max() * 3.6)
+    e_t, e_c, d = upto(e_term), upto(e_chem), upto(tr["distance_m"])
+    dur = upto(tr["time_s"])
+    broke = cut and soc_stop <= _soc_min(cv) + 1e-12
+    audits = [up.audit, rr.audit()]
+    seg_t, seg_c, seg_d, seg_dur = up.terminal_wh + e_t, up.chemical_wh + e_c, up.distance_m + d, up.duration_s + dur
+    errs = [up.max_speed_error_kmh, err]
+    if ramp_down and not broke:
+        down = drive_cycle(cv, _ramp(speed_mps, 0.0), end)
+        seg_t += down.terminal_wh
+        seg_c += down.chemical_wh
+        seg_d += down.distance_m
+        seg_dur += down.duration_s
+        errs.append(down.max_speed_error_kmh)
+        audits.append(down.audit)
+        end = down.end
+    return Segment(name, seg_t, seg_c, seg_d, seg_dur, max(errs), end, _worst(audits), broke_off=broke)
+
+
+def _soc_min(cv: CompiledVehicle) -> float:
+    return float(cv.vehicle.battery.pack.soc_min)
+
+
+def _worst(audits: list[EnergyAudit]) -> EnergyAudit:
+    return max(audits, key=lambda a: a.rel_error)
+
+
+def usable_terminal_wh(segments: list[Segment]) -> float:
+    """Usable battery energy measured over the sequence: the sum of the segments' DC energy."""
+    return float(sum(s.terminal_wh for s in segments))
+
+
+def hold_duration_s(cv: CompiledVehicle, speed_mps: float, energy_wh: float) -> float:
+    """Upper bound of the time to draw ``energy_wh`` at a constant speed [s]: energy / road-load
+    power at the wheels (every loss and the auxiliaries only shorten it), plus 10 % and 60 s."""
+    p = cv.p
+    f = p[L.MASS_TEST] * G * p[L.ROLL] + 0.5 * p[L.RHO] * p[L.CDA] * speed_mps**2
+    return 1.1 * max(energy_wh, 0.0) * 3600.0 / max(f * speed_mps, 1.0) + 60.0
+
+
+def recharge_grid_wh(cv: CompiledVehicle, soc_from: float, dt_s: float) -> tuple[float, EnergyAudit, bool]:
+    """Mains energy [Wh] of an AC recharge from absolute SoC ``soc_from`` to full, its audit, and
+    whether the charge reached full."""
+    p = cv.p
+    t, e_grid, e_chem, e_chg, e_bl, e_aux, tr = K.charge(p, cv.maps, 0, soc_from, p[L.SOC_MAX],
+                                                          cv.vehicle.charger.charge_temp_c, dt_s, int(48 * 3600 / dt_s))
+    terms = {"stored": e_chem / 3600, "charger_loss": e_chg / 3600, "battery_loss": e_bl / 3600,
+             "auxiliaries": e_aux / 3600}
+    full = bool(tr[-1, 1] >= p[L.SOC_MAX] - 1e-6)
+    return e_grid / 3600.0, EnergyAudit(terms, e_grid / 3600, sum(terms.values())), full
+
+
+def start_state(cv: CompiledVehicle) -> State:
+    """Full battery at the pack's initial (default: ambient) temperature, motors at the coolant temperature."""
+    p = cv.p
+    t0 = cv.vehicle.battery.pack.initial_temp_c
+    return State(float(p[L.SOC_MAX]), float(p[L.T_AMB]) if t0 is None else float(t0), float(p[L.EDU_T]))
+
+
+def part(seg: Segment, name: str) -> tuple[float, float]:
+    """(terminal energy [Wh], distance [m]) of the named part of a joined-cycle segment."""
+    for n, e, dist in seg.parts:
+        if n == name:
+            return e, dist
+    raise KeyError(name)
+
+
+@dataclass(frozen=True)
+class Depletion:
+    """A full-depletion sequence: dynamic blocks alternating with constant-speed holds."""
+
+    segments: tuple[Segment, ...]
+    dynamic: tuple[Segment, ...]
+
+    @property
+    def usable_wh(self) -> float:
+        """Usable battery energy measured over the sequence (DC, terminals) [Wh]."""
+        return usable_terminal_wh(list(self.segments))
+
+    @property
+    def end(self) -> State:
+        return self.segments[-1].end
+
+    def weighted_consumption(self, part_name: str) -> tuple[float, float]:
+        """Energy-weighted consumption of the named part over the two dynamic blocks [Wh/m], and K1:
+        EC = K1 EC_1 + (1 - K1) EC_2 with K1 = ΔE_1 / UBE (GTR 15 Annex 8 §4.4.2)."""
+        (e1, d1), (e2, d2) = part(self.dynamic[0], part_name), part(self.dynamic[1], part_name)
+        k1 = e1 / self.usable_wh
+        return k1 * e1 / d1 + (1.0 - k1) * e2 / d2, k1
+
+    def invalid_reason(self, tolerance_kmh: float, what: str) -> str | None:
+        err = max(s.max_speed_error_kmh for s in self.dynamic)
+        if err > tolerance_kmh:
+            return (f"not valid: the car does not follow the {what} of the range test (largest speed error "
+                    f"{err:.1f} km/h > {tolerance_kmh:g} km/h tolerance)")
+        if not self.segments[-1].broke_off:
+            return "the range test did not reach the break-off (the battery was not emptied in the last segment)"
+        return None
+
+    def audits(self, prefix: str) -> dict[str, EnergyAudit]:
+        return {f"{prefix}_{s.name}": s.audit for s in self.segments}
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        return {s.name: {"distance_km": s.distance_m / 1000.0, "terminal_energy_kwh": s.terminal_wh / 1000.0,
+                         "duration_s": s.duration_s} for s in self.segments}
+
+
+def deplete(cv: CompiledVehicle, blocks: Sequence[Cycle], parts: dict[str, tuple[float, float]], *,
+            constant_speed_mps: float, reserve_fraction: float, dt_constant_s: float,
+            names: tuple[str, str, str, str]) -> Depletion:
+    """Block 1, a mid hold, block 2, an end hold until the break-off, from a full battery.
+
+    The mid hold ends when one more block plus ``reserve_fraction`` of the usable window is left
+    (skipped when less than that is left after block 1); the end hold runs to the bottom of the
+    usable window. ``names``: the four segments' names.
+    """
+    soc_min, soc_max = float(cv.p[L.SOC_MIN]), float(cv.p[L.SOC_MAX])
+    b1 = drive_cycle(cv, blocks[0], start_state(cv), parts=parts, name=names[0])
+    segs = [b1]
+    soc_stop = soc_min + (soc_max - b1.end.soc) + reserve_fraction * (soc_max - soc_min)
+    if soc_stop < b1.end.soc:
+        need_wh = (b1.end.soc - soc_stop) / (soc_max - soc_min) * cv.usable_energy_wh
+        segs.append(drive_constant(cv, constant_speed_mps, b1.end, soc_stop=soc_stop, name=names[1],
+                                   max_duration_s=hold_duration_s(cv, constant_speed_mps, need_wh), dt_s=dt_constant_s))
+    b2 = drive_cycle(cv, blocks[1], segs[-1].end, parts=parts, name=names[2])
+    segs.append(b2)
+    need_wh = (b2.end.soc - soc_min) / (soc_max - soc_min) * cv.usable_energy_wh
+    segs.append(drive_constant(cv, constant_speed_mps, b2.end, soc_stop=soc_min, name=names[3], ramp_down=False,
+                               max_duration_s=hold_duration_s(cv, constant_speed_mps, need_wh), dt_s=dt_constant_s))
+    return Depletion(tuple(segs), (b1, b2))
+
+
+def at_test_mass(cv: CompiledVehicle, mass_kg: float) -> CompiledVehicle:
+    """The vehicle compiled at another test mass (every derived value recomputed)."""
+    b = cv.vehicle.body
+    return compile_vehicle(with_overrides(cv.vehicle, {"body.payload_kg": mass_kg - b.curb_mass_kg - b.driver_mass_kg}))

@@ -1,0 +1,140 @@
+"""WLTP type-approval range and consumption of a BEV, as the regulation defines them.
+
+Shortened test procedure (STP) of UN GTR No. 15 Annex 8 §3.4.4.2 / Regulation (EU) 2017/1151
+Sub-Annex 8 §3.4.4.2, driven from a full battery to the break-off:
+
+    DS1 (WLTC + WLTC city)  ->  CSSM  ->  DS2 (WLTC + WLTC city)  ->  CSSE until break-off
+
+* DS1, DS2: each an applicable WLTC (class 3b) followed by the WLTP city cycle (its Low and
+  Medium phases).
+* CSSM, CSSE: constant speed, identical in both segments (``Settings.constant_speed_kmh``,
+  100 km/h). The regulation leaves the length of CSSM to the manufacturer so that the
+  break-off falls in CSSE; here CSSM ends when the usable energy left equals one more dynamic
+  segment plus ``Settings.csse_reserve_fraction`` of the usable window.
+* UBE_STP = the DC energy drawn at the battery terminals over all segments up to the
+  break-off; EC_DC,WLTC = K1 EC_DC,WLTC,1 + K2 EC_DC,WLTC,2 with K1 = ΔE_WLTC,1 / UBE_STP and
+  K2 = 1 - K1 (the energy weighting of Annex 8 §4.4.2); range PER_WLTC = UBE_STP / EC_DC,WLTC,
+  the city range likewise from the two city cycles.
+* Grid: the mains energy E_AC of the recharge after the break-off to full, through the AC
+  charging kernel (charger efficiency, battery charge loss, the voltage-ceiling taper and the
+  auxiliaries awake during charging); EC_AC,WLTC = E_AC / PER_WLTC (Annex 8 §4.3.4).
+  Balancing and standby after the end of charge are not modelled (no sourced value).
+* Test mass (Sub-Annex 4 §2.5.2 / GTR 15 Annex 4 §4.2.1.3.1): TM = MRO + MO + 25 kg
+  + 0.15 (LM - MRO - MO - 25 kg) for class 3, with MRO = curb mass + 75 kg driver (the EU
+  "mass in running order"), MO the optional equipment and LM the technically permissible
+  maximum laden mass (``body.max_laden_mass_kg``). Without LM, the maximum vehicle load
+  LM - MRO - MO - 25 kg is taken as ``Settings.default_max_load_kg`` (an engineering estimate,
+  stated in the result's info).
+
+The thesis's one-cycle figures (``wltc_*``: one WLTC from full, curb + driver + payload) are
+kept as they are in ``procedures/wltc.py``; the ``wltp_*`` figures here are the regulation's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bevtarget.data.cycles import concatenate, wltc_city, wltc_class3b
+from bevtarget.procedures.base import Result
+from bevtarget.procedures.depletion import at_test_mass, deplete, recharge_grid_wh
+from bevtarget.sim.compile import CompiledVehicle
+from bevtarget.vehicle.schema import Vehicle
+
+MRO_DRIVER_KG = 75.0  # driver in the EU mass in running order (Reg. (EU) 2017/1151 Art. 2; (EU) 1230/2012)
+TEST_EXTRA_KG = 25.0  # added to MRO + MO for the test mass (GTR 15 Annex 4 §4.2.1.3.1)
+CLASS3_LOAD_SHARE = 0.15  # share of the maximum vehicle load in the test mass, class 3 (same)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Settings of the shortened test procedure.
+
+    constant_speed_kmh : speed of CSSM and CSSE [km/h] (GTR 15 Annex 8 §3.4.4.2.1.2: 100 km/h).
+    csse_reserve_fraction : usable window left for CSSE after DS2 [-] (the manufacturer's
+        choice in the regulation; 0.10 puts DS2 in the lower half of the window).
+    default_max_load_kg : maximum vehicle load LM - MRO - MO - 25 kg when the vehicle gives no
+        ``max_laden_mass_kg`` [kg] (engineering estimate: 450 kg, typical of 5-seat C/D-segment
+        cars; the same default as the real-car validation).
+    speed_tolerance_kmh : largest speed error of the dynamic cycles for a valid test [km/h]
+        (the ±2 km/h band of GTR 15 Annex 6 §2.6.8.3).
+    dt_constant_s : time step of the constant-speed holds [s].
+    charge_dt_s : time step of the recharge [s].
+    """
+
+    constant_speed_kmh: float = 100.0
+    csse_reserve_fraction: float = 0.10
+    default_max_load_kg: float = 450.0
+    speed_tolerance_kmh: float = 2.0
+    dt_constant_s: float = 10.0
+    charge_dt_s: float = 10.0
+
+
+def wltp_test_mass(v: Vehicle, settings: Settings = Settings()) -> tuple[float, str]:
+    """WLTP test mass [kg] of class 3 and a note on its basis."""
+    b = v.body
+    mro = b.curb_mass_kg + MRO_DRIVER_KG
+    mo = b.optional_equipment_mass_kg
+    if b.max_laden_mass_kg is not None:
+        load = b.max_laden_mass_kg - mro - mo - TEST_EXTRA_KG
+        basis = f"max laden mass {b.max_laden_mass_kg:.0f} kg"
+    else:
+        load = settings.default_max_load_kg
+        basis = f"max laden mass not given: maximum vehicle load taken as {load:.0f} kg (estimate)"
+    return mro + mo + TEST_EXTRA_KG + CLASS3_LOAD_SHARE * max(load, 0.0), basis
+
+
+def dynamic_segment():
+    """DS: the WLTC class 3b followed by the WLTP city cycle, and the two parts' time windows [s]."""
+    w, c = wltc_class3b(), wltc_city()
+    end_w = float(w.time_s[-1])
+    return concatenate("DS (WLTC + WLTC city)", w, c), {"wltc": (0.0, end_w), "city": (end_w, end_w + c.duration_s)}
+
+
+def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+    """Run the STP (see the module docstring) and the recharge after it.
+
+    Parameters
+    ----------
+    cv : CompiledVehicle
+        The vehicle; it is recompiled at the WLTP test mass.
+    settings : Settings
+
+    Returns
+    -------
+    Result
+        ``wltp_test_mass_kg`` [kg], ``wltp_range_km`` [km] (PER_WLTC), ``wltp_city_range_km`` [km],
+        ``wltp_consumption_battery_wh_per_km`` [Wh/km] (EC_DC,WLTC at the terminals),
+        ``wltp_consumption_grid_wh_per_km`` [Wh/km] (EC_AC = E_AC / PER), ``wltp_usable_energy_kwh``
+        [kWh] (UBE_STP); None with a reason when the car does not follow the cycles or the STP
+        does not reach the break-off.
+    """
+    tm, basis = wltp_test_mass(cv.vehicle, settings)
+    cvt = at_test_mass(cv, tm)
+    ds, parts = dynamic_segment()
+    seq = deplete(cvt, [ds, ds], parts, constant_speed_mps=settings.constant_speed_kmh / 3.6,
+                  reserve_fraction=settings.csse_reserve_fraction, dt_constant_s=settings.dt_constant_s,
+                  names=("DS1", "CSSM", "DS2", "CSSE"))
+    figures: dict = {"wltp_test_mass_kg": tm}
+    info: dict = {"test_mass_basis": basis, "segments": seq.summary()}
+    keys = ("wltp_range_km", "wltp_city_range_km", "wltp_consumption_battery_wh_per_km",
+            "wltp_consumption_grid_wh_per_km", "wltp_usable_energy_kwh")
+    why = seq.invalid_reason(settings.speed_tolerance_kmh, "WLTC")
+    if why:
+        return Result("wltp", {**figures, **dict.fromkeys(keys)}, dict.fromkeys(keys, why), audits=seq.audits("wltp"),
+                      info=info)
+    ube = seq.usable_wh
+    ec_wltc, k1 = seq.weighted_consumption("wltc")  # Wh/m
+    ec_city, _ = seq.weighted_consumption("city")
+    per_km = ube / ec_wltc / 1000.0
+    e_ac, charge_audit, full = recharge_grid_wh(cvt, seq.end.soc, settings.charge_dt_s)
+    audits = {**seq.audits("wltp"), "wltp_recharge": charge_audit}
+    figures.update({
+        "wltp_range_km": per_km,
+        "wltp_city_range_km": ube / ec_city / 1000.0,
+        "wltp_consumption_battery_wh_per_km": ec_wltc * 1000.0,
+        "wltp_consumption_grid_wh_per_km": e_ac / per_km if full else None,
+        "wltp_usable_energy_kwh": ube / 1000.0,
+    })
+    reasons = {} if full else {"wltp_consumption_grid_wh_per_km": "the recharge after the STP stopped before full"}
+    info.update({"k1": k1, "recharge_grid_energy_kwh": e_ac / 1000.0})
+    return Result("wltp", figures, reasons, audits=audits, info=info)
