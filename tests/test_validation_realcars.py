@@ -6,8 +6,10 @@ issue's goals stated beside them (measured with ``python -m bevtarget.validation
 =================================  ==========  ========  =====
 figure                             measured    bound     goal
 =================================  ==========  ========  =====
-WLTP consumption (grid), 13 cars   3.61 %      4.5 %     5 %
-WLTP range, 13 cars                6.18 %      7.0 %     -
+WLTP consumption (grid, STP), 13   3.60 %      4.5 %     4 %
+WLTP range (STP), 13 cars          5.62 %      6.5 %     5 %
+WLTP range, one-cycle, 13 cars     6.18 %      7.0 %     -
+EPA label range (2-cycle), 9 cars  9.41 %      10.5 %    7 %
 0-100 km/h, 13 cars                6.28 %      7.0 %     7 %
 top speed, predicted (1 car)       0.85 %      2.0 %     3 %
 top speed, governed (10 cars)      0.00 %      1.0 %     3 %
@@ -30,8 +32,10 @@ from bevtarget.sim.compile import compile_vehicle
 from bevtarget.validation import realcars as rc
 
 MAPE_BOUNDS_PCT = {
-    "wltp_consumption_wh_per_km": 4.5,  # goal 5 %; measured 3.61 %
-    "wltp_range_km": 7.0,  # measured 6.18 %
+    "wltp_consumption_wh_per_km": 4.5,  # goal 4 %; measured 3.60 % (STP, EC_AC)
+    "wltp_range_km": 6.5,  # goal 5 %; measured 5.62 % (STP)
+    "wltc_range_km": 7.0,  # one-cycle (thesis) range; measured 6.18 %
+    "epa_range_km": 10.5,  # goal 7 %; measured 9.41 % (0.7 factor; see docs/VALIDATION.md §2)
     "t_0_100kmh_s": 7.0,  # goal 7 %; measured 6.28 %
     "top_speed_kmh": 2.0,  # goal 3 %; measured 0.85 % on the one car whose top speed is a prediction
     "top_speed_governed_kmh": 1.0,  # measured 0.00 % (torque fades over the last 1 % below a speed limit)
@@ -169,8 +173,30 @@ def test_governed_cars_reach_their_governor_and_could_go_faster(report, cars):
 def test_report_table_and_json(report, cars):
     t = report.table
     assert set(t["figure"]) == set(rc.FIGURES)
-    assert len(t) == 4 * len(cars)
+    # six figures every car publishes (two of them compared twice: STP and one-cycle) + the EPA range where published
+    assert len(t) == 6 * len(cars) + sum(c.epa_range_km is not None for c in cars)
     j = report.to_json_dict()
     assert set(j["mape_pct"]) >= set(MAPE_BOUNDS_PCT)
     text = rc.format_report(report)
     assert "| Figure | MAPE [%] | Cars |" in text
+
+
+def test_summary_json_contract(report, cars):
+    """`python -m bevtarget.validation.realcars --json`: the headline figures per car group."""
+    j = rc.summary(report, cars)
+    assert j["n_cars"] == len(cars) and j["n_awd"] == sum(c.drive == "AWD" for c in cars)
+    assert j["n_epa"] == sum(c.epa_range_km is not None for c in cars) >= 6
+    for group in ("all", "single_motor", "awd"):
+        assert {"consumption_grid_mape_pct", "range_mape_pct", "zero_to_100_mape_pct", "zero_to_100_signed_mean_pct",
+                "top_speed_predicted_mape_pct"} <= set(j[group])
+    a = j["all"]
+    assert a["wltp_range_mape_pct"] == pytest.approx(report.mape_pct["wltp_range_km"])
+    assert a["epa_range_mape_pct"] == pytest.approx(report.mape_pct["epa_range_km"])
+    assert abs(a["wltp_range_signed_mean_pct"]) <= a["wltp_range_mape_pct"]
+    assert a["n_cold"] == 0 and a["cold_range_mape_pct"] is None
+
+
+def test_stp_range_closer_than_one_cycle(report):
+    """The regulation's STP (terminal energy, weighted cycles, test mass) is no worse on the published
+    ranges than the thesis's one-cycle shortcut."""
+    assert report.mape_pct["wltp_range_km"] <= report.mape_pct["wltc_range_km"] + 0.05

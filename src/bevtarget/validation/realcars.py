@@ -49,6 +49,7 @@ import pandas as pd
 from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
 from bevtarget.components.tire import radius_from_size
 from bevtarget.errors import InputError
+from bevtarget.procedures import wltp
 from bevtarget.vehicle.load import parse_vehicle, with_overrides
 from bevtarget.vehicle.schema import Vehicle
 
@@ -118,7 +119,7 @@ DEFAULTS: dict[str, Default] = {
         "control units, pumps and DCDC losses remain. Set as auxiliaries.hv_load_w with lv_load_w and "
         "pump_power_w = 0, as in the FASTSim bridge, so that both comparisons use one convention"),
     "wltp_payload_kg": Default(
-        25.0 + 0.15 * 450.0, "WLTP test mass = mass in running order + 25 kg + 15 % of the maximum vehicle load "
+        wltp.TEST_EXTRA_KG + wltp.CLASS3_LOAD_SHARE * wltp.Settings().default_max_load_kg, "WLTP test mass = mass in running order + 25 kg + 15 % of the maximum vehicle load "
         "(Regulation (EU) 2017/1151 Sub-Annex 4 §2.5.2); maximum load 450 kg when not published (typical of "
         "C/D-segment cars) -> 92.5 kg"),
 }
@@ -161,6 +162,7 @@ class CarSpec:
     motor_max_speed_rpm: float | None = None
     wltp_consumption_wh_per_km: float | None = None
     wltp_range_km: float | None = None
+    epa_range_km: float | None = None  # EPA label range (combined), published in miles
     t_0_100kmh_s: float | None = None
     model_year: int | None = None
     confidence: str = ""
@@ -207,6 +209,7 @@ _COLUMNS: dict[str, tuple[str, str, float, Any]] = {
     "usable_energy_kwh": ("usable_energy_wh", _NUM, 1000.0, (10, 200)),
     "wltp_consumption_wh_per_km": ("wltp_consumption_wh_per_km", _NUM, 1.0, (80, 400)),
     "wltp_range_km": ("wltp_range_km", _NUM, 1.0, (50, 1000)),
+    "epa_range_mi": ("epa_range_km", _NUM, 1.609344, (30, 700)),
     "t_0_100kmh_s": ("t_0_100kmh_s", _NUM, 1.0, (1.5, 20)),
     "top_speed_kmh": ("top_speed_kmh", _NUM, 1.0, (80, 400)),
     "top_speed_governed": ("top_speed_governed", "choice", 1.0, ("yes", "no", "unknown")),
@@ -299,6 +302,8 @@ def load_real_cars(path: str | Path | None = None) -> list[CarSpec]:
                 problems.append(f"{p}: row {i} ({key}): column 'src_{group}' (the source of these values) is empty")
         if any(k in vals for k in ("wltp_consumption_wh_per_km", "wltp_range_km")) and "wltp" not in sources:
             problems.append(f"{p}: row {i} ({key}): WLTP figures given without a source in 'src_wltp'")
+        if "epa_range_km" in vals and "epa" not in sources:
+            problems.append(f"{p}: row {i} ({key}): column 'src_epa' (the source of the EPA range) is empty")
         if key in seen:
             problems.append(f"{p}: row {i}: duplicate key '{key}'")
         seen.add(key)
@@ -473,11 +478,18 @@ def car_to_vehicle(spec: CarSpec, *, payload_kg: float = 0.0, governor: bool = T
 
 # ---------------------------------------------------------------------------------- runner
 FIGURES = {
-    # published CarSpec field -> (simulated figure key, label)
-    "wltp_consumption_wh_per_km": ("wltc_consumption_grid_wh_per_km", "WLTP consumption (grid) [Wh/km]"),
-    "wltp_range_km": ("wltc_range_km", "WLTP range [km]"),
-    "t_0_100kmh_s": ("t_0_100kmh_s", "0-100 km/h [s]"),
-    "top_speed_kmh": ("top_speed_kmh", "Top speed [km/h]"),
+    # figure id -> (published CarSpec field, simulated figure key, label). The published WLTP
+    # figures are compared with the regulation's procedure (the STP, ``wltp_*``) and, for
+    # reference, with the thesis's one-cycle figures (``wltc_*``).
+    "wltp_consumption_wh_per_km": ("wltp_consumption_wh_per_km", "wltp_consumption_grid_wh_per_km",
+                                   "WLTP consumption (grid, STP) [Wh/km]"),
+    "wltp_range_km": ("wltp_range_km", "wltp_range_km", "WLTP range (STP) [km]"),
+    "wltc_consumption_wh_per_km": ("wltp_consumption_wh_per_km", "wltc_consumption_grid_wh_per_km",
+                                   "WLTP consumption (grid), one-cycle WLTC [Wh/km]"),
+    "wltc_range_km": ("wltp_range_km", "wltc_range_km", "WLTP range, one-cycle WLTC [km]"),
+    "epa_range_km": ("epa_range_km", "epa_range_km", "EPA label range [km]"),
+    "t_0_100kmh_s": ("t_0_100kmh_s", "t_0_100kmh_s", "0-100 km/h [s]"),
+    "top_speed_kmh": ("top_speed_kmh", "top_speed_kmh", "Top speed [km/h]"),
 }
 
 
@@ -488,7 +500,7 @@ def simulate_car(spec: CarSpec) -> dict[str, Any]:
     v_mro = car_to_vehicle(spec)
     v_wltp = car_to_vehicle(spec, payload_kg=default("wltp_payload_kg"))
     s_w = run_status(v_wltp, tests=["wltc"])
-    s_a = run_status(v_mro, tests=["acceleration", "top_speed"])
+    s_a = run_status(v_mro, tests=["acceleration", "top_speed", "wltp", "epa"])
     free = with_overrides(v_mro, {"control.speed_governor_kmh": None})
     s_free = run_status(free, tests=["top_speed"])
     out = {
@@ -497,6 +509,10 @@ def simulate_car(spec: CarSpec) -> dict[str, Any]:
         "wltc_consumption_battery_wh_per_km": s_w.figures["wltc_consumption_battery_wh_per_km"],
         "wltc_range_km": s_w.figures["wltc_range_km"],
         "ac_charge_efficiency": s_w.info.get("wltc.ac_charge_efficiency"),
+        "wltp_consumption_grid_wh_per_km": s_a.figures["wltp_consumption_grid_wh_per_km"],
+        "wltp_consumption_battery_wh_per_km": s_a.figures["wltp_consumption_battery_wh_per_km"],
+        "wltp_range_km": s_a.figures["wltp_range_km"],
+        "epa_range_km": s_a.figures["epa_range_km"],
         "t_0_100kmh_s": s_a.figures["t_0_100kmh_s"],
         "top_speed_kmh": s_a.figures["top_speed_kmh"],
         "top_speed_limiter": s_a.info.get("top_speed.top_speed_limiter"),
@@ -546,17 +562,17 @@ def run_validation(cars: list[CarSpec] | None = None, *, workers: int | None = 1
     rows = []
     for c in cars:
         s = sims[c.key]
-        for pub_field, (sim_key, label) in FIGURES.items():
+        for fig, (pub_field, sim_key, label) in FIGURES.items():
             pub = getattr(c, pub_field)
             sim = s[sim_key]
             if pub is None:
                 continue
             err = None if sim is None else 100.0 * (sim - pub) / pub
-            rows.append({"car": c.key, "name": c.name, "figure": pub_field, "label": label, "published": pub,
+            rows.append({"car": c.key, "name": c.name, "figure": fig, "label": label, "published": pub,
                          "simulated": sim, "error_pct": err,
-                         "basis": top_speed_basis(c) if pub_field == "top_speed_kmh" else "",
+                         "basis": top_speed_basis(c) if fig == "top_speed_kmh" else "",
                          # a prediction whose motor speed limit is a default, not published
-                         "basis_note": ("default motor speed" if pub_field == "top_speed_kmh"
+                         "basis_note": ("default motor speed" if fig == "top_speed_kmh"
                                         and top_speed_basis(c) == "predicted" and c.motor_max_speed_rpm is None
                                         else "")})
     table = pd.DataFrame(rows)
@@ -582,6 +598,51 @@ def run_validation(cars: list[CarSpec] | None = None, *, workers: int | None = 1
     return ValidationReport(table, sims, mape, counts)
 
 
+def _signed_mean(errors: list[float]) -> float | None:
+    return float(np.mean(errors)) if errors else None
+
+
+def summary(rep: ValidationReport, cars: list[CarSpec]) -> dict[str, Any]:
+    """The report's headline figures per car group (``all``, ``single_motor``, ``awd``): MAPE and
+    signed mean error [%] of each published figure, and the car counts. A group with no car of a
+    figure gives None for it."""
+    drive = {c.key: c.drive for c in cars}
+    groups = {"all": set(drive), "single_motor": {k for k, d in drive.items() if d in ("FWD", "RWD")},
+              "awd": {k for k, d in drive.items() if d == "AWD"}}
+    t = rep.table
+
+    def errs(keys: set[str], fig: str, basis: str | None = None) -> list[float]:
+        sub = t[(t["figure"] == fig) & t["car"].isin(keys)]
+        if basis is not None:
+            sub = sub[sub["basis"] == basis]
+        return [float(e) for e in sub["error_pct"] if e is not None and not math.isnan(e)]
+
+    out: dict[str, Any] = {"n_cars": len(cars), "n_awd": len(groups["awd"]),
+                           "n_multispeed": 0,  # the dataset's format has a single gear ratio per car
+                           "n_epa": len(errs(groups["all"], "epa_range_km")), "n_cold": 0}
+    for g, keys in groups.items():
+        rng = errs(keys, "wltp_range_km")
+        acc = errs(keys, "t_0_100kmh_s")
+        out[g] = {
+            "n_cars": len(keys),
+            "consumption_grid_mape_pct": _mape(errs(keys, "wltp_consumption_wh_per_km")),
+            "range_mape_pct": _mape(rng),
+            "wltp_range_mape_pct": _mape(rng),
+            "wltp_range_signed_mean_pct": _signed_mean(rng),
+            "one_cycle_range_mape_pct": _mape(errs(keys, "wltc_range_km")),
+            "one_cycle_consumption_grid_mape_pct": _mape(errs(keys, "wltc_consumption_wh_per_km")),
+            "epa_range_mape_pct": _mape(errs(keys, "epa_range_km")),
+            "epa_range_signed_mean_pct": _signed_mean(errs(keys, "epa_range_km")),
+            "n_epa": len(errs(keys, "epa_range_km")),
+            "zero_to_100_mape_pct": _mape(acc),
+            "zero_to_100_signed_mean_pct": _signed_mean(acc),
+            "top_speed_predicted_mape_pct": _mape(errs(keys, "top_speed_kmh", "predicted")),
+            "cold_range_mape_pct": None,  # no cold-weather range model or data yet
+            "n_cold": 0,
+        }
+    return out
+
+
 def format_report(rep: ValidationReport) -> str:
     """Markdown tables: per car and figure, then the MAPE."""
     lines = ["| Car | Figure | Published | Simulated | Error [%] |", "|---|---|---:|---:|---:|"]
@@ -602,8 +663,14 @@ def main() -> None:  # pragma: no cover - exercised by the docs command
     ap = argparse.ArgumentParser(description="Simulate the real-car dataset and report errors and MAPE.")
     ap.add_argument("--csv", default=None, help="dataset (default: the shipped real_cars.csv)")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--json", action="store_true", help="print only one JSON object (the headline figures per car "
+                    "group, the MAPE per figure and every car's simulated figures)")
     a = ap.parse_args()
-    rep = run_validation(load_real_cars(a.csv), workers=a.workers)
+    cars = load_real_cars(a.csv)
+    rep = run_validation(cars, workers=a.workers)
+    if a.json:
+        print(json.dumps({**summary(rep, cars), **rep.to_json_dict()}))
+        return
     print(format_report(rep))
     extra = {k: {"top_speed_ungoverned_kmh": v["top_speed_ungoverned_kmh"], "limiter": v["top_speed_limiter"],
                  "ac_charge_efficiency": v["ac_charge_efficiency"],
@@ -615,7 +682,7 @@ def main() -> None:  # pragma: no cover - exercised by the docs command
     for k, v in extra.items():
         print(f"| {k} | {v['wltc_consumption_battery_wh_per_km']:.1f} | {v['ac_charge_efficiency']:.3f} | "
               f"{v['limiter']} | {v['top_speed_ungoverned_kmh']:.1f} |")
-    print(json.dumps(rep.to_json_dict()))
+    print(json.dumps({**summary(rep, cars), **rep.to_json_dict()}))
 
 
 if __name__ == "__main__":  # pragma: no cover
