@@ -34,10 +34,10 @@ from bevtarget.database import (
     store,
 )
 from bevtarget.errors import InputError
-from bevtarget.procedures.status import FIGURE_LABELS, run_status
+from bevtarget.procedures.status import FIGURE_LABELS, figure_keys, run_status
 
 SPACE = [format_code(a) for a in enumerate_architectures()]
-FIGURES = [k for k in FIGURE_LABELS]
+FIGURES = figure_keys()  # the default tests' figures (every one the database holds)
 # columns that legitimately differ between two builds of the same architecture
 VOLATILE = {"elapsed_ms", "computed_at"}
 

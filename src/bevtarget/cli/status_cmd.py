@@ -11,7 +11,7 @@ from rich.table import Table
 
 from bevtarget.cli.common import console, print_json, user_errors
 from bevtarget.cli.common import fmt_value as _fmt
-from bevtarget.procedures.status import PROCEDURES, run_status
+from bevtarget.procedures.status import DEFAULT_TESTS, PROCEDURES, run_status
 
 
 def register(app: typer.Typer) -> None:
@@ -19,14 +19,17 @@ def register(app: typer.Typer) -> None:
     @user_errors
     def status(
         vehicle: str = typer.Argument(..., help="Vehicle file (.yaml/.toml), shipped example (e.g. 'sedan'), architecture code or vehicle folder"),
-        tests: str = typer.Option("", "--tests", "-t", help=f"Comma-separated subset of: {', '.join(PROCEDURES)}"),
+        tests: str = typer.Option("", "--tests", "-t", help=f"Comma-separated tests of: {', '.join(PROCEDURES)} "
+                                  f"(default: {', '.join(DEFAULT_TESTS)}; 'all' for every one)"),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of the table"),
         out: Path | None = typer.Option(None, "--out", help="Write figures (CSV, Excel), traces (CSV) and PNG plots here"),
     ) -> None:
-        """Run the status (every test, or --tests) of VEHICLE and print it with units."""
+        """Run the status (the default tests, or --tests) of VEHICLE and print it with units."""
         from bevtarget.vehicle.load import load_vehicle
 
         names = [t.strip() for t in tests.split(",") if t.strip()] or None
+        if names == ["all"]:
+            names = list(PROCEDURES)
         v = load_vehicle(vehicle)
         t0 = time.perf_counter()
         st = run_status(v, names)

@@ -37,7 +37,7 @@ from bevtarget.database import store
 from bevtarget.database.job import _jsonable, default_settings, simulate_architecture
 from bevtarget.errors import InputError
 from bevtarget.parallel import default_workers, map_unordered
-from bevtarget.procedures.status import FIGURE_LABELS, PROCEDURES
+from bevtarget.procedures.status import DEFAULT_TESTS, FIGURE_LABELS, PROCEDURES, figure_keys
 
 ProgressCallback = Callable[[int, int], None]
 # metadata entries that must match for a build to resume into an existing file
@@ -111,7 +111,7 @@ def build_settings(rules: Any = None, settings: dict[str, Any] | None = None,
             raise InputError(f"settings.{name}: unknown field(s) {', '.join(unknown)}; "
                              f"available: {', '.join(procs[name])}")
         procs[name].update(_jsonable(over))
-    names = list(PROCEDURES) if tests is None else list(tests)
+    names = list(DEFAULT_TESTS) if tests is None else list(tests)
     bad = [n for n in names if n not in PROCEDURES]
     if bad:
         raise InputError(f"tests: unknown procedure(s) {', '.join(bad)}; available: {', '.join(PROCEDURES)}")
@@ -243,7 +243,7 @@ def _space(rules: Any) -> list[str]:
     return [format_code(a) for a in enumerate_architectures(rules)]
 
 
-def _first_columns(codes: list[str], catalog: Any) -> dict[str, str]:
+def _first_columns(codes: list[str], catalog: Any, tests: list[str] | None = None) -> dict[str, str]:
     """Initial non-key columns: the parameters (types from the first architecture) and every figure."""
     from bevtarget.architecture import architecture_parameters, parse_code
 
@@ -254,7 +254,7 @@ def _first_columns(codes: list[str], catalog: Any) -> dict[str, str]:
         except Exception:  # the job records the error; columns then come with the rows
             params = {}
         cols.update({k: store.sql_type(v) for k, v in params.items() if k not in FIGURE_LABELS})
-    cols.update({k: "DOUBLE" for k in FIGURE_LABELS})
+    cols.update({k: "DOUBLE" for k in figure_keys(tests)})
     return cols
 
 
@@ -378,7 +378,7 @@ def _build(path: Path, catalog: Any, space: list[str], index: dict[str, int], ta
                 store.clear(con)
         fresh = not store.has_tables(con)
         if fresh:
-            store.create_tables(con, _first_columns(targets or space, catalog))
+            store.create_tables(con, _first_columns(targets or space, catalog, cfg["tests"]))
         done = store.done_codes(con)
         pending = [c for c in targets if c not in done]
         skipped = len(targets) - len(pending)

@@ -22,7 +22,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 import bevtarget
-from bevtarget.procedures.status import PROCEDURES, run_status
+from bevtarget.procedures.status import DEFAULT_TESTS, PROCEDURES, run_status
 
 _CATALOG: Any = None
 
@@ -149,7 +149,7 @@ def _status(vehicle: Any, settings: dict[str, Any] | None, tests: list[str] | No
     """Run the status; if it raises, run procedure by procedure and keep what works."""
     from bevtarget.sim.compile import compile_vehicle
 
-    names = list(PROCEDURES) if tests is None else list(tests)
+    names = list(DEFAULT_TESTS) if tests is None else list(tests)
     ps = procedure_settings(settings)
     cv = compile_vehicle(vehicle)
     try:

@@ -37,6 +37,9 @@ ADJUSTMENT_FACTOR = 0.7  # 2-cycle default adjustment of BEV range and consumpti
 LOADED_VEHICLE_EXTRA_KG = 300 * 0.45359237  # "loaded vehicle weight" = curb weight + 300 lb, 40 CFR 86.1803-01
 CITY_WEIGHT = 0.55  # combined = 55 % city + 45 % highway, 40 CFR 600.210-12 / 600.114-12
 
+FIGURE_KEYS = ("epa_city_consumption_grid_wh_per_km", "epa_highway_consumption_grid_wh_per_km", "epa_range_km",
+               "epa_city_range_km", "epa_highway_range_km")
+
 
 @dataclass(frozen=True)
 class Settings:

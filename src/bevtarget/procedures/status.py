@@ -45,6 +45,13 @@ PROCEDURES: dict[str, ModuleType] = {
     "power_limits": power_limits,
 }
 
+# The default status. ``wltp`` and ``epa`` (the regulations' full-depletion range tests, each
+# several WLTCs long: about 7x and 5x the time of the one-cycle ``wltc``) run on request
+# (``tests=[..., "wltp", "epa"]``, ``bevtarget status --tests``) until the kernel is fast enough
+# for them to fit the status time budget of bench/status.py.
+DEFAULT_TESTS: list[str] = [n for n in PROCEDURES if n not in ("wltp", "epa")]
+_ON_REQUEST_FIGURES = {"wltp": wltp.FIGURE_KEYS, "epa": epa.FIGURE_KEYS}
+
 # every figure with its display label and unit (for tables, workbooks and the app)
 FIGURE_LABELS: dict[str, str] = {
     "curb_mass_kg": "Curb mass [kg]",
@@ -64,17 +71,17 @@ FIGURE_LABELS: dict[str, str] = {
     "wltc_medium_consumption_wh_per_km": "WLTC Medium phase consumption [Wh/km]",
     "wltc_high_consumption_wh_per_km": "WLTC High phase consumption [Wh/km]",
     "wltc_extra_high_consumption_wh_per_km": "WLTC Extra High phase consumption [Wh/km]",
-    "wltp_test_mass_kg": "WLTP test mass (class 3: MRO + 25 kg + 15 % of the max load) [kg]",
-    "wltp_range_km": "WLTP range, shortened test procedure (PER) [km]",
-    "wltp_city_range_km": "WLTP city range, shortened test procedure [km]",
-    "wltp_consumption_battery_wh_per_km": "WLTP consumption at the battery terminals (EC_DC) [Wh/km]",
-    "wltp_consumption_grid_wh_per_km": "WLTP consumption from the grid (EC_AC) [Wh/km]",
-    "wltp_usable_energy_kwh": "WLTP usable battery energy measured in the STP (UBE_STP) [kWh]",
-    "epa_city_consumption_grid_wh_per_km": "EPA city consumption from the grid, label [Wh/km]",
-    "epa_highway_consumption_grid_wh_per_km": "EPA highway consumption from the grid, label [Wh/km]",
-    "epa_range_km": "EPA label range, combined (2-cycle, x 0.7) [km]",
-    "epa_city_range_km": "EPA label range, city [km]",
-    "epa_highway_range_km": "EPA label range, highway [km]",
+    "wltp_test_mass_kg": "WLTP test mass (class 3) [kg]",
+    "wltp_range_km": "WLTP range (STP) [km]",
+    "wltp_city_range_km": "WLTP city range (STP) [km]",
+    "wltp_consumption_battery_wh_per_km": "WLTP consumption at the battery (STP) [Wh/km]",
+    "wltp_consumption_grid_wh_per_km": "WLTP consumption from the grid (STP) [Wh/km]",
+    "wltp_usable_energy_kwh": "WLTP usable energy (UBE_STP) [kWh]",
+    "epa_city_consumption_grid_wh_per_km": "EPA city consumption, grid (label) [Wh/km]",
+    "epa_highway_consumption_grid_wh_per_km": "EPA highway consumption, grid (label) [Wh/km]",
+    "epa_range_km": "EPA range, combined (label) [km]",
+    "epa_city_range_km": "EPA range, city (label) [km]",
+    "epa_highway_range_km": "EPA range, highway (label) [km]",
     "cs150_consumption_wh_per_km": "Consumption at 150 km/h [Wh/km]",
     "cs150_range_km": "Range at 150 km/h [km]",
     "rollout_1ft_s": "One-foot rollout [s]",
@@ -114,6 +121,13 @@ FIGURE_LABELS: dict[str, str] = {
     "peak_mech_power_3s_kw": "Max mechanical power, 3 s, 35 °C [kW]",
     "energy_audit_max_rel_error": "Energy audit, largest relative error [-]",
 }
+
+
+def figure_keys(tests: list[str] | None = None) -> list[str]:
+    """The figure keys a status of these tests (default ``DEFAULT_TESTS``) can give, in label order."""
+    names = DEFAULT_TESTS if tests is None else tests
+    skip = {k for n, keys in _ON_REQUEST_FIGURES.items() if n not in names for k in keys}
+    return [k for k in FIGURE_LABELS if k not in skip]
 
 
 def figure_unit(key: str) -> str:
@@ -165,13 +179,13 @@ def static_figures(cv: CompiledVehicle) -> dict[str, float]:
 def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None = None,
                settings: dict[str, Any] | None = None,
                on_progress: Callable[[int, int, str], None] | None = None) -> Status:
-    """Run the chosen procedures (default: all) and merge their figures.
+    """Run the chosen procedures (default: ``DEFAULT_TESTS``) and merge their figures.
 
     ``on_progress(done, total, name)`` is called before each procedure and once at the end
     (``done == total``), for progress bars.
     """
     cv = as_compiled(vehicle)
-    names = list(PROCEDURES) if tests is None else list(tests)
+    names = list(DEFAULT_TESTS) if tests is None else list(tests)
     unknown = [n for n in names if n not in PROCEDURES]
     if unknown:
         import difflib

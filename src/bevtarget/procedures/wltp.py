@@ -44,6 +44,9 @@ MRO_DRIVER_KG = 75.0  # driver in the EU mass in running order (Reg. (EU) 2017/1
 TEST_EXTRA_KG = 25.0  # added to MRO + MO for the test mass (GTR 15 Annex 4 §4.2.1.3.1)
 CLASS3_LOAD_SHARE = 0.15  # share of the maximum vehicle load in the test mass, class 3 (same)
 
+FIGURE_KEYS = ("wltp_test_mass_kg", "wltp_range_km", "wltp_city_range_km", "wltp_consumption_battery_wh_per_km",
+               "wltp_consumption_grid_wh_per_km", "wltp_usable_energy_kwh")
+
 
 @dataclass(frozen=True)
 class Settings:
