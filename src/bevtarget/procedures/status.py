@@ -20,10 +20,12 @@ from bevtarget.procedures import (
     charging,
     constant_speed,
     elasticity,
+    epa,
     gradeability,
     power_limits,
     top_speed,
     wltc,
+    wltp,
 )
 from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.sim.compile import CompiledVehicle
@@ -31,6 +33,8 @@ from bevtarget.sim.run import Trace
 
 PROCEDURES: dict[str, ModuleType] = {
     "wltc": wltc,
+    "wltp": wltp,
+    "epa": epa,
     "cs150": constant_speed,
     "acceleration": acceleration,
     "elasticity": elasticity,
@@ -39,6 +43,13 @@ PROCEDURES: dict[str, ModuleType] = {
     "charging": charging,
     "power_limits": power_limits,
 }
+
+# The default status. ``wltp`` and ``epa`` (the regulations' full-depletion range tests, each
+# several WLTCs long: about 7x and 5x the time of the one-cycle ``wltc``) run on request
+# (``tests=[..., "wltp", "epa"]``, ``bevtarget status --tests``) until the kernel is fast enough
+# for them to fit the status time budget of bench/status.py.
+DEFAULT_TESTS: list[str] = [n for n in PROCEDURES if n not in ("wltp", "epa")]
+_ON_REQUEST_FIGURES = {"wltp": wltp.FIGURE_KEYS, "epa": epa.FIGURE_KEYS}
 
 # every figure with its display label and unit (for tables, workbooks and the app)
 FIGURE_LABELS: dict[str, str] = {
@@ -59,6 +70,17 @@ FIGURE_LABELS: dict[str, str] = {
     "wltc_medium_consumption_wh_per_km": "WLTC Medium phase consumption [Wh/km]",
     "wltc_high_consumption_wh_per_km": "WLTC High phase consumption [Wh/km]",
     "wltc_extra_high_consumption_wh_per_km": "WLTC Extra High phase consumption [Wh/km]",
+    "wltp_test_mass_kg": "WLTP test mass (class 3) [kg]",
+    "wltp_range_km": "WLTP range (STP) [km]",
+    "wltp_city_range_km": "WLTP city range (STP) [km]",
+    "wltp_consumption_battery_wh_per_km": "WLTP consumption at the battery (STP) [Wh/km]",
+    "wltp_consumption_grid_wh_per_km": "WLTP consumption from the grid (STP) [Wh/km]",
+    "wltp_usable_energy_kwh": "WLTP usable energy (UBE_STP) [kWh]",
+    "epa_city_consumption_grid_wh_per_km": "EPA city consumption, grid (label) [Wh/km]",
+    "epa_highway_consumption_grid_wh_per_km": "EPA highway consumption, grid (label) [Wh/km]",
+    "epa_range_km": "EPA range, combined (label) [km]",
+    "epa_city_range_km": "EPA range, city (label) [km]",
+    "epa_highway_range_km": "EPA range, highway (label) [km]",
     "cs150_consumption_wh_per_km": "Consumption at 150 km/h [Wh/km]",
     "cs150_range_km": "Range at 150 km/h [km]",
     "rollout_1ft_s": "One-foot rollout [s]",
@@ -98,6 +120,13 @@ FIGURE_LABELS: dict[str, str] = {
     "peak_mech_power_3s_kw": "Max mechanical power, 3 s, 35 °C [kW]",
     "energy_audit_max_rel_error": "Energy audit, largest relative error [-]",
 }
+
+
+def figure_keys(tests: list[str] | None = None) -> list[str]:
+    """The figure keys a status of these tests (default ``DEFAULT_TESTS``) can give, in label order."""
+    names = DEFAULT_TESTS if tests is None else tests
+    skip = {k for n, keys in _ON_REQUEST_FIGURES.items() if n not in names for k in keys}
+    return [k for k in FIGURE_LABELS if k not in skip]
 
 
 def figure_unit(key: str) -> str:
@@ -198,7 +227,7 @@ def static_figures(cv: CompiledVehicle) -> dict[str, float]:
 def run_status(vehicle: VehicleLike, tests: list[str] | None = None,
                settings: dict[str, Any] | None = None,
                on_progress: Callable[[int, int, str], None] | None = None) -> Status:
-    """Run the chosen procedures (default: all) on one vehicle and merge their figures.
+    """Run the chosen procedures (default: ``DEFAULT_TESTS``) on one vehicle and merge their figures.
 
     Parameters
     ----------
@@ -207,7 +236,8 @@ def run_status(vehicle: VehicleLike, tests: list[str] | None = None,
         file, an architecture code (``"5222211011021"``) or a vehicle definition folder.
     tests : list[str], optional
         Names from ``PROCEDURES`` (``"wltc"``, ``"cs150"``, ``"acceleration"``, ``"elasticity"``,
-        ``"top_speed"``, ``"gradeability"``, ``"charging"``, ``"power_limits"``); default all.
+        ``"top_speed"``, ``"gradeability"``, ``"charging"``, ``"power_limits"``, ``"wltp"``,
+        ``"epa"``); default ``DEFAULT_TESTS`` (all but ``wltp`` and ``epa``).
     settings : dict[str, Settings], optional
         Procedure name -> that procedure's ``Settings`` (time steps [s], speeds [km/h], ...);
         the others run with their defaults.
@@ -228,7 +258,7 @@ def run_status(vehicle: VehicleLike, tests: list[str] | None = None,
         An unknown vehicle reference or test name (with the closest valid name).
     """
     cv = as_compiled(vehicle)
-    names = list(PROCEDURES) if tests is None else list(tests)
+    names = list(DEFAULT_TESTS) if tests is None else list(tests)
     unknown = [n for n in names if n not in PROCEDURES]
     if unknown:
         import difflib
