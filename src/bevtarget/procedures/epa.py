@@ -44,12 +44,19 @@ FIGURE_KEYS = ("epa_city_consumption_grid_wh_per_km", "epa_highway_consumption_g
 class Settings:
     """Settings of the EPA multi-cycle test.
 
-    constant_speed_mph : speed of CSC_M and CSC_E [mph] (SAE J1634 §8.3.3: 65 mph).
-    csc_reserve_fraction : usable window left for CSC_E after the second block [-].
-    speed_tolerance_kmh : largest speed error of the dynamic cycles for a valid test [km/h]
-        (the ±2 mph = ±3.2 km/h band of 40 CFR 86.115-78(b)).
-    dt_constant_s : time step of the constant-speed holds [s].
-    charge_dt_s : time step of the recharge [s].
+    Attributes
+    ----------
+    constant_speed_mph : float
+        Speed of CSC_M and CSC_E [mph] (SAE J1634 §8.3.3: 65 mph).
+    csc_reserve_fraction : float
+        Share of the usable window left for CSC_E after the second dynamic block [-].
+    speed_tolerance_kmh : float
+        Largest speed error of the dynamic cycles for a valid test [km/h] (the ±2 mph = ±3.2 km/h
+        band of 40 CFR 86.115-78(b)).
+    dt_constant_s : float
+        Time step of the constant-speed holds [s].
+    charge_dt_s : float
+        Time step of the recharge [s].
     """
 
     constant_speed_mph: float = 65.0

@@ -51,16 +51,24 @@ FIGURE_KEYS = ("wltp_test_mass_kg", "wltp_range_km", "wltp_city_range_km", "wltp
 class Settings:
     """Settings of the shortened test procedure.
 
-    constant_speed_kmh : speed of CSSM and CSSE [km/h] (GTR 15 Annex 8 §3.4.4.2.1.2: 100 km/h).
-    csse_reserve_fraction : usable window left for CSSE after DS2 [-] (the manufacturer's
-        choice in the regulation; 0.10 puts DS2 in the lower half of the window).
-    default_max_load_kg : maximum vehicle load LM - MRO - MO - 25 kg when the vehicle gives no
-        ``max_laden_mass_kg`` [kg] (engineering estimate: 450 kg, typical of 5-seat C/D-segment
-        cars; the same default as the real-car validation).
-    speed_tolerance_kmh : largest speed error of the dynamic cycles for a valid test [km/h]
-        (the ±2 km/h band of GTR 15 Annex 6 §2.6.8.3).
-    dt_constant_s : time step of the constant-speed holds [s].
-    charge_dt_s : time step of the recharge [s].
+    Attributes
+    ----------
+    constant_speed_kmh : float
+        Speed of CSSM and CSSE [km/h] (GTR 15 Annex 8 §3.4.4.2.1.2: 100 km/h).
+    csse_reserve_fraction : float
+        Share of the usable window left for CSSE after DS2 [-] (the manufacturer's choice in the
+        regulation; 0.10 puts DS2 in the lower half of the window).
+    default_max_load_kg : float
+        Maximum vehicle load LM - MRO - MO - 25 kg when the vehicle gives no ``max_laden_mass_kg``
+        [kg] (engineering estimate: 450 kg, typical of 5-seat C/D-segment cars; the same default as
+        the real-car validation).
+    speed_tolerance_kmh : float
+        Largest speed error of the dynamic cycles for a valid test [km/h] (the ±2 km/h band of
+        GTR 15 Annex 6 §2.6.8.3).
+    dt_constant_s : float
+        Time step of the constant-speed holds [s].
+    charge_dt_s : float
+        Time step of the recharge [s].
     """
 
     constant_speed_kmh: float = 100.0
