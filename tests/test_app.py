@@ -362,7 +362,7 @@ def test_bad_uploads_leave_the_study_intact(app_env: Path) -> None:
 
 def test_upload_checks_zip_members_and_sizes(tmp_path: Path) -> None:
     from bevtarget.io.vehicle_folder import write_vehicle_folder
-    from bevtarget.vehicle.load import load_vehicle
+    from bevtarget.loader import load_vehicle
 
     v = load_vehicle("sedan")
     folder = write_vehicle_folder(v, tmp_path / "veh")

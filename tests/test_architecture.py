@@ -23,7 +23,7 @@ from bevtarget.architecture import (
 from bevtarget.catalog import load_catalog
 from bevtarget.cli import app
 from bevtarget.errors import InputError
-from bevtarget.vehicle.load import load_vehicle
+from bevtarget.loader import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 runner = CliRunner()

@@ -17,7 +17,7 @@ from bevtarget.catalog.schema import KIND_MODELS
 from bevtarget.cli import app
 from bevtarget.components.maps import cell_ocv_map, cell_resistance_maps, motor_loss_map
 from bevtarget.errors import InputError
-from bevtarget.vehicle.load import load_vehicle
+from bevtarget.loader import load_vehicle
 
 runner = CliRunner()
 ROOT = data_root()
@@ -77,9 +77,9 @@ def test_pack_mass_energy_cost_are_derived():
     assert p.cost_usd == pytest.approx(p.nominal_energy_kwh * 139.0)
     # UBE equals the vehicle model's own definition on a vehicle with that battery
     from bevtarget.architecture import compose_vehicle
-    from bevtarget.sim.compile import usable_energy_wh
+    from bevtarget.sim.compile import compile_vehicle
 
-    assert p.usable_energy_kwh == pytest.approx(usable_energy_wh(compose_vehicle("1111111011011")) / 1000)
+    assert p.usable_energy_kwh == pytest.approx(compile_vehicle(compose_vehicle("1111111011011")).usable_energy_wh / 1000)
     # spec Table 13 UBE of HVBS 1 is 46 kWh (tolerance 1 %: the window was chosen for it)
     assert p.usable_energy_kwh == pytest.approx(46.0, rel=0.01)
     assert cat.motors[2].cost_usd > cat.motors[1].cost_usd  # cost grows with power

@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 
 from bevtarget.cli import app
 from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.optimize.inverse import parse_target, solve
 from bevtarget.optimize.multiobjective import pareto_front, parse_objective, vehicle_cost_usd
 from bevtarget.optimize.rule_based import (
@@ -22,7 +23,7 @@ from bevtarget.optimize.rule_based import (
 )
 from bevtarget.procedures.status import run_status
 from bevtarget.sensitivity.univariate import univariate
-from bevtarget.vehicle.load import load_vehicle, with_overrides
+from bevtarget.vehicle.load import with_overrides
 
 runner = CliRunner()
 

@@ -24,13 +24,14 @@ import pytest
 
 from bevtarget.components.maps import cell_ocv_map
 from bevtarget.data.cycles import WLTC_PHASES_S, constant_speed, wltc_class3b
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures import charging
 from bevtarget.procedures.status import run_status
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import G, compile_vehicle
 from bevtarget.sim.run import run_cycle, run_wot
 from bevtarget.validation.realcars import car_to_vehicle, load_real_cars
-from bevtarget.vehicle.load import load_vehicle, with_overrides
+from bevtarget.vehicle.load import with_overrides
 
 AUDIT_TOL = 1e-3  # relative residual of the energy audit (brief: < 1e-3)
 AUDITED = ["wltc", "cs150", "acceleration", "elasticity", "charging", "power_limits"]

@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures import charging, elasticity, gradeability, top_speed
 from bevtarget.procedures.status import as_compiled, run_status
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import compile_vehicle
-from bevtarget.vehicle.load import load_vehicle, with_overrides
+from bevtarget.vehicle.load import with_overrides
 
 
 @pytest.fixture(scope="module")

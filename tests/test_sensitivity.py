@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from bevtarget.cli import app
 from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import run_status
 from bevtarget.sensitivity.evaluate import evaluate, evaluate_detailed, procedures_for
 from bevtarget.sensitivity.global_ import (
@@ -24,7 +25,7 @@ from bevtarget.sensitivity.global_ import (
 )
 from bevtarget.sensitivity.parameters import PARAMETERS, apply_changes, get_parameter, pack_mass_kg
 from bevtarget.sensitivity.univariate import univariate
-from bevtarget.vehicle.load import load_vehicle, with_overrides
+from bevtarget.vehicle.load import with_overrides
 
 runner = CliRunner()
 

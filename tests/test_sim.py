@@ -6,15 +6,16 @@ import numpy as np
 import pytest
 
 from bevtarget.components.battery import solve_current
+from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.components.maps import Interp1D, interp2
 from bevtarget.components.tire import radius_from_size
 from bevtarget.data.cycles import constant_speed, wltc_class3b
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import PROCEDURES, as_compiled, run_status
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import compile_vehicle
 from bevtarget.sim.run import run_cycle, run_wot
-from bevtarget.vehicle.load import load_vehicle, with_overrides
-from bevtarget.components.map_types import Map1D, Map2D
+from bevtarget.vehicle.load import with_overrides
 
 
 @pytest.fixture(scope="module")

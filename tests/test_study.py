@@ -119,7 +119,7 @@ def test_stages_record_everything_and_reopen_from_the_twin(tmp_path, db, db_path
         choose_architecture(s, rank=99)
     folder = choose_architecture(s, rank=1)
     assert s.choice["code"] == pr.codes[0] and s.choice["in_shortlist"]
-    from bevtarget.vehicle.load import load_vehicle
+    from bevtarget.loader import load_vehicle
 
     v = load_vehicle(folder)
     assert v.name == f"flow ({pr.codes[0]})"

@@ -6,7 +6,8 @@ import pytest
 import yaml
 
 from bevtarget.errors import InputError
-from bevtarget.vehicle.load import dump_vehicle, example_path, load_vehicle, with_overrides
+from bevtarget.loader import load_vehicle
+from bevtarget.vehicle.load import dump_vehicle, example_path, with_overrides
 
 
 def _example_dict() -> dict:

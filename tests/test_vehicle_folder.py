@@ -11,7 +11,8 @@ from typer.testing import CliRunner
 from bevtarget.components.maps import cell_ocv_map, motor_loss_map
 from bevtarget.errors import InputError
 from bevtarget.io.vehicle_folder import VEHICLE_BOOK, WORKBOOKS, load_vehicle_folder, write_vehicle_folder
-from bevtarget.vehicle.load import dump_vehicle, load_vehicle
+from bevtarget.loader import load_vehicle
+from bevtarget.vehicle.load import dump_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 

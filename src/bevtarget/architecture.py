@@ -30,9 +30,9 @@ its Table 12/13 column); any other 12-digit string is ambiguous and refused.
 
 ``compose_vehicle`` builds a ``bevtarget.vehicle.schema.Vehicle`` from the catalog:
 curb mass = body non-powertrain mass + pack + n x (motor + inverter + transmission) per
-axle; torque share in the WLTC = front motors / all motors (thesis Table 13). Importing
-this module registers a resolver so that ``load_vehicle("5222211011021")`` (and so
-``bevtarget status 5222211011021``) works wherever a vehicle file works.
+axle; torque share in the WLTC = front motors / all motors (thesis Table 13).
+``bevtarget.loader.load_vehicle("5222211011021")`` (and so ``bevtarget status
+5222211011021``) composes a code wherever a vehicle file works.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ from typing import Any, Literal
 
 from bevtarget.catalog import Catalog, load_catalog
 from bevtarget.errors import InputError
-from bevtarget.vehicle.load import parse_vehicle, register_resolver, with_overrides
+from bevtarget.vehicle.load import parse_vehicle, with_overrides
 from bevtarget.vehicle.schema import Vehicle
 
 CODE_LENGTH = 13
@@ -550,8 +550,8 @@ def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = 
     peak_power_front_w, peak_power_rear_w, peak_power_total_w, front_torque_share,
     cost_usd (and its parts, USD).
     """
+    from bevtarget.components.battery import usable_energy_wh
     from bevtarget.components.tire import rolling_radius_m
-    from bevtarget.sim.compile import usable_energy_wh
 
     cat = catalog or load_catalog()
     if isinstance(arch, str):
@@ -559,7 +559,7 @@ def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = 
     v = compose_vehicle(arch, cat)
     pack = cat.packs[arch.hvbs]
     out: dict[str, float | int | None] = {
-        "usable_energy_kwh": usable_energy_wh(v) / 1000.0,
+        "usable_energy_kwh": usable_energy_wh(v.battery) / 1000.0,
         "nominal_energy_kwh": pack.nominal_energy_kwh,
         "cells_series": v.battery.pack.cells_series,
         "cells_parallel": v.battery.pack.cells_parallel,
@@ -586,17 +586,6 @@ def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = 
     out["front_torque_share"] = v.control.front_torque_share
     out.update(cost_breakdown_usd(arch, cat))
     return out
-
-
-# ------------------------------------------------------------------ resolver
-def _resolve(ref: str) -> Vehicle | None:
-    """``load_vehicle`` hook: a string of digits is an architecture code."""
-    if not looks_like_code(ref):
-        return None
-    return compose_vehicle(parse_code(ref))
-
-
-register_resolver(_resolve)
 
 __all__ = [
     "CODE_ALIASES", "CODE_LENGTH", "FIELDS", "FIELD_LABELS", "Architecture", "SpaceRules",

@@ -1,6 +1,15 @@
-"""Errors for user mistakes: shown as plain messages, never as tracebacks."""
+"""Errors for user mistakes: shown as plain messages, never as tracebacks.
+
+``InputError`` holds one line per problem; ``format_validation_error`` turns a pydantic
+validation error into such lines (file, field, what is wrong, the allowed range).
+"""
 
 from __future__ import annotations
+
+import difflib
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
 
 
 class InputError(ValueError):
@@ -9,3 +18,76 @@ class InputError(ValueError):
     def __init__(self, problems: list[str] | str):
         self.problems = [problems] if isinstance(problems, str) else list(problems)
         super().__init__("\n".join(self.problems))
+
+
+def _field_model(model: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel] | None:
+    """The pydantic model that owns the last element of ``loc``."""
+    cur: Any = model
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        if not (isinstance(cur, type) and issubclass(cur, BaseModel)) or part not in cur.model_fields:
+            return None
+        ann = cur.model_fields[part].annotation
+        nxt = None
+        for cand in getattr(ann, "__args__", (ann,)):
+            if isinstance(cand, type) and issubclass(cand, BaseModel):
+                nxt = cand
+        cur = nxt
+    return cur if isinstance(cur, type) and issubclass(cur, BaseModel) else None
+
+
+def _range_text(model: type[BaseModel] | None, name: str) -> str:
+    if model is None or name not in model.model_fields:
+        return ""
+    f = model.model_fields[name]
+    parts = []
+    for m in f.metadata:
+        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
+            v = getattr(m, attr, None)
+            if v is not None:
+                parts.append(f"{sym} {v}")
+    ann = getattr(f.annotation, "__name__", str(f.annotation))
+    txt = f"type {ann}"
+    if parts:
+        txt += ", allowed " + " and ".join(parts)
+    if f.description:
+        txt += f" ({f.description})"
+    return txt
+
+
+def format_validation_error(err: ValidationError, source: str, model: type[BaseModel]) -> list[str]:
+    """One line per problem of a pydantic validation error, for an ``InputError``.
+
+    Each line names ``source`` (a file, an example), the dotted field path and what is
+    wrong; an unknown key gets the closest valid key, a bad value its type and allowed
+    range (from the field's constraints and description on ``model``).
+
+    Parameters
+    ----------
+    err : pydantic.ValidationError
+        The error raised by ``model.model_validate``.
+    source : str
+        What was read, as the user knows it (file name, example name).
+    model : type[pydantic.BaseModel]
+        The model that was validated (for the field ranges and valid keys).
+    """
+    lines = []
+    for e in err.errors():
+        loc = tuple(e["loc"])
+        path = ".".join(str(p) for p in loc) or "(top level)"
+        owner = _field_model(model, loc) if loc else model
+        name = str(loc[-1]) if loc else ""
+        if e["type"] == "extra_forbidden":
+            valid = list(owner.model_fields) if owner else []
+            close = difflib.get_close_matches(name, valid, n=1, cutoff=0.5)
+            hint = f"; did you mean '{close[0]}'?" if close else (f"; valid keys: {', '.join(valid)}" if valid else "")
+            lines.append(f"{source}: {path}: unknown key{hint}")
+        elif e["type"] == "missing":
+            lines.append(f"{source}: {path}: required field is missing ({_range_text(owner, name)})")
+        else:
+            got = e.get("input")
+            got_txt = f" (got {got!r})" if not isinstance(got, dict | list) else ""
+            rng = _range_text(owner, name)
+            lines.append(f"{source}: {path}: {e['msg']}{got_txt}" + (f"; {rng}" if rng else ""))
+    return lines

@@ -34,7 +34,8 @@ from bevtarget.catalog.schema import (
     TransmissionEntry,
     WheelEntry,
 )
-from bevtarget.errors import InputError
+from bevtarget.components.battery import pack_mass_kg, usable_energy_wh
+from bevtarget.errors import InputError, format_validation_error
 from bevtarget.vehicle.schema import Battery
 
 # keys that are identity/provenance, not values needing a source
@@ -52,7 +53,7 @@ class BatteryPack:
     """An HVBS entry resolved with its cell: what the rest of bevtarget uses.
 
     ``mass_kg`` = cells x cell mass x (1 + overhead_mass_fraction) (the vehicle model's
-    pack mass, ``bevtarget.sim.compile``); ``nominal_energy_kwh`` = cells x capacity x
+    pack mass, ``bevtarget.components.battery.pack_mass_kg``); ``nominal_energy_kwh`` = cells x capacity x
     nominal voltage; ``usable_energy_kwh`` = the vehicle model's UBE of the window
     ``soc_min..soc_max``; ``cost_usd`` = nominal energy x (cell + integration $/kWh).
     """
@@ -83,7 +84,7 @@ class BatteryPack:
 
     @property
     def mass_kg(self) -> float:
-        return self.cells_mass_kg * (1.0 + self.entry.pack.overhead_mass_fraction)
+        return pack_mass_kg(self.n_cells, self.cell_entry.cell.mass_kg, self.entry.pack.overhead_mass_fraction)
 
     @property
     def nominal_energy_kwh(self) -> float:
@@ -92,11 +93,8 @@ class BatteryPack:
 
     @property
     def usable_energy_kwh(self) -> float:
-        # the vehicle model's own UBE definition (one implementation); it reads only
-        # ``.battery`` of the vehicle it is given
-        from bevtarget.sim.compile import battery_usable_energy_wh
-
-        return battery_usable_energy_wh(self.battery) / 1000.0
+        # the vehicle model's own UBE definition (one implementation, components.battery)
+        return usable_energy_wh(self.battery) / 1000.0
 
     @property
     def nominal_voltage_v(self) -> float:
@@ -217,8 +215,6 @@ def provenance_problems(data: dict[str, Any], fname: str) -> list[str]:
 
 
 def _validation_lines(err: ValidationError, fname: str, model: type[BaseModel]) -> list[str]:
-    from bevtarget.vehicle.load import format_validation_error
-
     return format_validation_error(err, fname, model)
 
 

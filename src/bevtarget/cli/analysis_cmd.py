@@ -117,8 +117,8 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print JSON"),
     ) -> None:
         """List the design parameters: name, unit, default variations and range, coupled effects."""
+        from bevtarget.loader import load_vehicle
         from bevtarget.sensitivity.parameters import describe_parameters
-        from bevtarget.vehicle.load import load_vehicle
 
         v = load_vehicle(vehicle) if vehicle else None
         rows = describe_parameters(v)

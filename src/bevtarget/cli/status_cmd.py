@@ -24,7 +24,7 @@ def register(app: typer.Typer) -> None:
         out: Path | None = typer.Option(None, "--out", help="Write figures (CSV, Excel), traces (CSV) and PNG plots here"),
     ) -> None:
         """Run the status (every test, or --tests) of VEHICLE and print it with units."""
-        from bevtarget.vehicle.load import load_vehicle
+        from bevtarget.loader import load_vehicle
 
         names = [t.strip() for t in tests.split(",") if t.strip()] or None
         v = load_vehicle(vehicle)

@@ -27,7 +27,7 @@ from numba import njit
 
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
-from bevtarget.vehicle.schema import Cell, Inverter, Motor
+from bevtarget.components.specs import CellSpec, InverterSpec, MotorSpec
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
@@ -107,34 +107,39 @@ def _motor_shape(t: np.ndarray, w: np.ndarray, c_cu: float, no_load: float) -> n
     return c_cu * t**2 + iron + c_m * w**2 / 5.0 + K_FIELD_WEAKENING * c_cu * fw
 
 
-def motor_envelope_torque(motor: Motor, speed_rad_s: np.ndarray) -> np.ndarray:
+def motor_envelope_torque(motor: MotorSpec, speed_rad_s: np.ndarray) -> np.ndarray:
+    """Motoring envelope min(T_peak, P_peak / omega) [N m] at ``speed_rad_s`` [rad/s]."""
+    return _envelope(motor.peak_torque_nm, motor.peak_power_w, speed_rad_s)
+
+
+def _envelope(peak_torque_nm: float, peak_power_w: float, speed_rad_s: np.ndarray) -> np.ndarray:
     w = np.maximum(speed_rad_s, 1e-9)
-    return np.minimum(motor.peak_torque_nm, motor.peak_power_w / w)
+    return np.minimum(peak_torque_nm, peak_power_w / w)
 
 
 @functools.lru_cache(maxsize=256)
-def _motor_loss_map_cached(key: str) -> Map2D:
-    motor = Motor.model_validate_json(key)
-    wmax = motor.max_speed_rpm * RPM_TO_RAD_S
-    wb = motor.peak_power_w / motor.peak_torque_nm
+def _motor_loss_map_cached(peak_torque_nm: float, peak_power_w: float, max_speed_rpm: float,
+                           peak_efficiency: float, no_load_loss_fraction: float) -> Map2D:
+    wmax = max_speed_rpm * RPM_TO_RAD_S
+    wb = peak_power_w / peak_torque_nm
     speeds = np.unique(np.concatenate([np.linspace(0, wmax, 33), [wb]]))
-    torques = np.linspace(0, motor.peak_torque_nm, 26)
+    torques = np.linspace(0, peak_torque_nm, 26)
     W, T = np.meshgrid(speeds, torques, indexing="ij")
-    t_n, w_n = T / motor.peak_torque_nm, W / wb
-    env = motor_envelope_torque(motor, W)
-    inside = (env + 1e-9 >= T) & (0.05 * wmax < W) & (0.02 * motor.peak_torque_nm < T)
+    t_n, w_n = T / peak_torque_nm, W / wb
+    env = _envelope(peak_torque_nm, peak_power_w, W)
+    inside = (env + 1e-9 >= T) & (0.05 * wmax < W) & (0.02 * peak_torque_nm < T)
     pmech = T * W
-    target = motor.peak_efficiency
+    target = peak_efficiency
     lo, hi = 1e-5, 2.0
     for _ in range(80):  # bisection on c_cu: larger copper loss, lower best efficiency
         mid = math.sqrt(lo * hi)
-        loss = motor.peak_power_w * _motor_shape(t_n, w_n, mid, motor.no_load_loss_fraction)
+        loss = peak_power_w * _motor_shape(t_n, w_n, mid, no_load_loss_fraction)
         eta = np.where(inside, pmech / np.maximum(pmech + loss, 1e-12), 0.0)
         if eta.max() > target:
             lo = mid
         else:
             hi = mid
-    loss = motor.peak_power_w * _motor_shape(t_n, w_n, hi, motor.no_load_loss_fraction)
+    loss = peak_power_w * _motor_shape(t_n, w_n, hi, no_load_loss_fraction)
     return Map2D(
         x_name="speed_rpm",
         y_name="torque_nm",
@@ -145,11 +150,12 @@ def _motor_loss_map_cached(key: str) -> Map2D:
     )
 
 
-def motor_loss_map(motor: Motor) -> Map2D:
-    """The motor's loss map: the measured one if given, else generated."""
+def motor_loss_map(motor: MotorSpec) -> Map2D:
+    """The motor's loss map: the measured one if given, else generated (cached per datasheet)."""
     if motor.loss_map is not None:
         return motor.loss_map
-    return _motor_loss_map_cached(motor.model_dump_json(exclude={"loss_map", "name"}))
+    return _motor_loss_map_cached(float(motor.peak_torque_nm), float(motor.peak_power_w), float(motor.max_speed_rpm),
+                                  float(motor.peak_efficiency), float(motor.no_load_loss_fraction))
 
 
 # ----------------------------------------------------------------------------- inverter
@@ -163,20 +169,19 @@ INVERTER_LOSS_WEIGHTS = (0.1, 1.0, 1.0)
 
 
 @functools.lru_cache(maxsize=256)
-def _inverter_map_cached(key: str, motor_key: str) -> Map2D:
-    inv = Inverter.model_validate_json(key)
-    motor = Motor.model_validate_json(motor_key)
-    wmax = motor.max_speed_rpm * RPM_TO_RAD_S
+def _inverter_map_cached(inv_peak_efficiency: float, peak_torque_nm: float, peak_power_w: float,
+                         max_speed_rpm: float) -> Map2D:
+    wmax = max_speed_rpm * RPM_TO_RAD_S
     speeds = np.linspace(0, wmax, 17)
-    torques = np.linspace(0, motor.peak_torque_nm, 17)
+    torques = np.linspace(0, peak_torque_nm, 17)
     W, T = np.meshgrid(speeds, torques, indexing="ij")
-    t = T / motor.peak_torque_nm
+    t = T / peak_torque_nm
     a0, a1, a2 = INVERTER_LOSS_WEIGHTS
     shape = a0 + a1 * t + a2 * t**2
-    pout = np.minimum(T * W, motor.peak_power_w)
+    pout = np.minimum(T * W, peak_power_w)
     # rated point: t = 1, output = peak power -> loss = k P (a0 + a1 + a2)
-    k = (1.0 / inv.peak_efficiency - 1.0) / (a0 + a1 + a2)
-    loss = k * motor.peak_power_w * shape
+    k = (1.0 / inv_peak_efficiency - 1.0) / (a0 + a1 + a2)
+    loss = k * peak_power_w * shape
     eta = np.where(pout > 0, pout / (pout + loss), 0.0)
     # at (near) zero output the efficiency is defined by the neighbouring point so that
     # P_loss = P_out (1/eta - 1) stays finite; use the value at the first non-zero speed
@@ -194,12 +199,12 @@ def _inverter_map_cached(key: str, motor_key: str) -> Map2D:
     )
 
 
-def inverter_efficiency_map(inv: Inverter, motor: Motor) -> Map2D:
+def inverter_efficiency_map(inv: InverterSpec, motor: MotorSpec) -> Map2D:
+    """The inverter's efficiency map: the measured one if given, else generated for ``motor``'s envelope."""
     if inv.efficiency_map is not None:
         return inv.efficiency_map
-    return _inverter_map_cached(
-        inv.model_dump_json(exclude={"efficiency_map", "name"}), motor.model_dump_json(exclude={"loss_map", "name"})
-    )
+    return _inverter_map_cached(float(inv.peak_efficiency), float(motor.peak_torque_nm), float(motor.peak_power_w),
+                                float(motor.max_speed_rpm))
 
 
 # ----------------------------------------------------------------------------- cell
@@ -213,7 +218,8 @@ R_SOC = [0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0]
 R_TEMP_C = [-20.0, -10.0, 0.0, 10.0, 25.0, 40.0, 60.0]
 
 
-def cell_ocv_map(cell: Cell) -> Map1D:
+def cell_ocv_map(cell: CellSpec) -> Map1D:
+    """OCV(SoC) of a cell: the measured curve if given, else the generic shape on its voltage window."""
     if cell.ocv is not None:
         return cell.ocv
     dv = cell.max_voltage_v - cell.min_voltage_v
@@ -232,7 +238,7 @@ def _resistance_grid(r_ref: float) -> list[list[float]]:
     return rows
 
 
-def cell_resistance_maps(cell: Cell) -> dict[str, Map2D]:
+def cell_resistance_maps(cell: CellSpec) -> dict[str, Map2D]:
     """R0, R1, tau1 (and R2, tau2, zero when absent) over SoC x temperature."""
     r0 = cell.r0 or Map2D(
         x_name="soc", y_name="temp_c", z_name="r0_ohm", x=R_SOC, y=R_TEMP_C, z=_resistance_grid(cell.dc_resistance_ohm)

@@ -18,8 +18,8 @@ import re
 import numpy as np
 from numba import njit
 
+from bevtarget.components.specs import SlipCurveSpec, TireSpec
 from bevtarget.errors import InputError
-from bevtarget.vehicle.schema import SlipCurve, Tire
 
 _SIZE = re.compile(r"^\s*[PLT]?\s*(\d{3})\s*/\s*(\d{2,3})\s*Z?R?F?\s*(\d{2}(?:\.\d)?)", re.IGNORECASE)
 
@@ -41,16 +41,16 @@ def radius_from_size(code: str) -> float:
     return d * 25.4e-3 / 2.0 + w * 1e-3 * a / 100.0
 
 
-def rolling_radius_m(tire: Tire) -> float:
+def rolling_radius_m(tire: TireSpec) -> float:
     return tire.rolling_radius_m if tire.rolling_radius_m is not None else radius_from_size(tire.size)
 
 
-def magic_formula(slip: np.ndarray | float, sc: SlipCurve) -> np.ndarray | float:
+def magic_formula(slip: np.ndarray | float, sc: SlipCurveSpec) -> np.ndarray | float:
     bs = sc.b * np.asarray(slip)
     return np.sin(sc.c * np.arctan(bs - sc.e * (bs - np.arctan(bs))))
 
 
-def slip_table(sc: SlipCurve, n: int = 48) -> tuple[np.ndarray, np.ndarray]:
+def slip_table(sc: SlipCurveSpec, n: int = 48) -> tuple[np.ndarray, np.ndarray]:
     """(force ratio Fx/(mu Fz), slip) on the rising branch, both increasing."""
     s = np.linspace(0.0, 1.0, 2001)
     f = magic_formula(s, sc)
@@ -63,7 +63,7 @@ def slip_table(sc: SlipCurve, n: int = 48) -> tuple[np.ndarray, np.ndarray]:
     return ff.astype(float), ss.astype(float)
 
 
-def peak_slip(sc: SlipCurve) -> float:
+def peak_slip(sc: SlipCurveSpec) -> float:
     return float(slip_table(sc)[1][-1])
 
 
@@ -86,6 +86,6 @@ def slip_for_ratio(ratio_tab, slip_tab, ratio):
     return slip_tab[lo] + w * (slip_tab[lo + 1] - slip_tab[lo])
 
 
-def force_ratio_at(slip: float, sc: SlipCurve) -> float:
+def force_ratio_at(slip: float, sc: SlipCurveSpec) -> float:
     return float(magic_formula(min(slip, peak_slip(sc)), sc))
 

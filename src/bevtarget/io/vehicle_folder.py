@@ -71,7 +71,6 @@ from pydantic import BaseModel, ValidationError
 from bevtarget.components import maps as gen
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
-from bevtarget.vehicle.load import register_resolver
 from bevtarget.vehicle.schema import Vehicle
 
 FORMAT_NAME = "bevtarget vehicle folder"
@@ -928,11 +927,3 @@ def _format_errors(err: ValidationError, locs: dict[str, _Loc], skip: set[str] =
 def is_vehicle_folder(ref: str | Path) -> bool:
     p = Path(ref)
     return p.is_dir() and (p / VEHICLE_BOOK).is_file()
-
-
-def _resolve(ref: str) -> Vehicle | None:
-    """``load_vehicle`` resolver: a directory holding a vehicle.xlsx."""
-    return load_vehicle_folder(ref) if is_vehicle_folder(ref) else None
-
-
-register_resolver(_resolve)

@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import FIGURE_LABELS, run_status
 from bevtarget.sensitivity.evaluate import default_outputs, figure_label, procedures_for
 from bevtarget.sensitivity.parameters import (
@@ -41,7 +42,6 @@ from bevtarget.sensitivity.parameters import (
     get_parameter,
     not_applicable,
 )
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 _TARGET_RE = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(<=|>=|==|=|<|>)\s*([-+]?[\d.]+(?:[eE][-+]?\d+)?)\s*$")

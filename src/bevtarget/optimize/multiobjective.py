@@ -30,6 +30,7 @@ import pandas as pd
 
 from bevtarget.errors import InputError
 from bevtarget.io.plots import save_figure
+from bevtarget.loader import load_vehicle
 from bevtarget.optimize.inverse import Target, parse_target
 from bevtarget.procedures.status import FIGURE_LABELS
 from bevtarget.sensitivity.evaluate import Progress, figure_label, procedures_for, run_jobs
@@ -40,7 +41,6 @@ from bevtarget.sensitivity.parameters import (
     not_applicable,
     resolve_parameters,
 )
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 COST = "cost_usd"

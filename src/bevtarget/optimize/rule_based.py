@@ -33,11 +33,12 @@ import pandas as pd
 
 from bevtarget.errors import InputError
 from bevtarget.io.plots import save_figure
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import run_status
 from bevtarget.sensitivity.evaluate import ProgressArg, figure_label
 from bevtarget.sensitivity.parameters import apply_changes, get_parameter
 from bevtarget.sensitivity.univariate import MEAN, UnivariateResult, univariate
-from bevtarget.vehicle.load import load_vehicle, with_overrides
+from bevtarget.vehicle.load import with_overrides
 from bevtarget.vehicle.schema import Vehicle
 
 #: The thesis's reference architectures for the averaged sensitivity (spec Table 13: sedan, SUV, sport).
@@ -60,10 +61,8 @@ THESIS_TABLE25: dict[str, float] = {
 
 def reference_vehicles() -> list[Vehicle]:
     """The thesis's three reference architectures (spec Table 13), composed from the catalog."""
-    try:
-        from bevtarget.architecture import compose_vehicle
-    except ImportError as exc:  # pragma: no cover - the architecture module ships with the package
-        raise InputError(["the reference vehicles need the catalog (bevtarget.architecture)"]) from exc
+    from bevtarget.architecture import compose_vehicle
+
     return [compose_vehicle(c) for c in THESIS_REFERENCE_CODES]
 
 
@@ -78,10 +77,10 @@ def thesis_example_vehicle() -> Vehicle:
     nearest to 105 kWh (same cell and series count as the SUV's HVBS 5).
     """
     from bevtarget.architecture import compose_vehicle
-    from bevtarget.sim.compile import usable_energy_wh
+    from bevtarget.components.battery import usable_energy_wh
 
     v = compose_vehicle(THESIS_REFERENCE_CODES[1])
-    per_parallel_kwh = usable_energy_wh(v) / 1000.0 / v.battery.pack.cells_parallel
+    per_parallel_kwh = usable_energy_wh(v.battery) / 1000.0 / v.battery.pack.cells_parallel
     n_par = int(round(THESIS_TABLE25["usable_energy_kwh"] / per_parallel_kwh))
     t = THESIS_TABLE25
     ov: dict[str, Any] = {

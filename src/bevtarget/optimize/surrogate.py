@@ -73,13 +73,13 @@ DERIVED: dict[str, str] = {"wltc_range_km": "wltc_consumption_battery_wh_per_km"
 
 def vehicle_features(vehicle: Vehicle) -> dict[str, float]:
     """The numeric features of a vehicle (same definitions as ``architecture_parameters``)."""
+    from bevtarget.components.battery import usable_energy_wh
     from bevtarget.components.tire import rolling_radius_m
     from bevtarget.sensitivity.parameters import pack_mass_kg
-    from bevtarget.sim.compile import usable_energy_wh
 
     pk, cell = vehicle.battery.pack, vehicle.battery.cell
     out: dict[str, float] = {
-        "usable_energy_kwh": usable_energy_wh(vehicle) / 1000.0,
+        "usable_energy_kwh": usable_energy_wh(vehicle.battery) / 1000.0,
         "nominal_energy_kwh": pk.cells_series * pk.cells_parallel * cell.capacity_ah * cell.nominal_voltage_v / 1000.0,
         "cells_series": float(pk.cells_series), "cells_parallel": float(pk.cells_parallel),
         "pack_nominal_voltage_v": pk.cells_series * cell.nominal_voltage_v,

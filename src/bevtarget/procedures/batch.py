@@ -13,9 +13,9 @@ from typing import Any
 
 import pandas as pd
 
+from bevtarget.loader import load_vehicle
 from bevtarget.parallel import map_unordered
 from bevtarget.procedures.status import run_status
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 

@@ -15,6 +15,7 @@ from typing import Any
 import pandas as pd
 
 from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures import (
     acceleration,
     charging,
@@ -27,7 +28,6 @@ from bevtarget.procedures import (
 )
 from bevtarget.procedures.base import Result
 from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 PROCEDURES: dict[str, ModuleType] = {

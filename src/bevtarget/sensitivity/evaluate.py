@@ -27,10 +27,10 @@ from typing import Any
 import numpy as np
 
 from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.parallel import map_unordered
 from bevtarget.procedures.status import FIGURE_LABELS, PROCEDURES, Status, run_status
 from bevtarget.sensitivity.parameters import Parameter, apply_changes, resolve_parameters
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 ProgressArg = bool | Callable[[int, int], None] | None

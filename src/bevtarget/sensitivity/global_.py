@@ -34,9 +34,9 @@ import pandas as pd
 
 from bevtarget.errors import InputError
 from bevtarget.io.plots import save_figure
+from bevtarget.loader import load_vehicle
 from bevtarget.sensitivity.evaluate import ProgressArg, VehicleModel, figure_label
 from bevtarget.sensitivity.parameters import get_parameter, not_applicable, resolve_parameters
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 Model = Callable[[np.ndarray], np.ndarray]

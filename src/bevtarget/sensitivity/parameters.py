@@ -34,6 +34,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from bevtarget.components.battery import pack_mass_kg as _pack_mass_kg
 from bevtarget.errors import InputError
 from bevtarget.vehicle.load import with_overrides
 from bevtarget.vehicle.schema import Vehicle
@@ -234,7 +235,7 @@ def pack_mass_kg(vehicle: Vehicle, cells_series: int | None = None, cells_parall
     pk, cell = vehicle.battery.pack, vehicle.battery.cell
     ns = pk.cells_series if cells_series is None else cells_series
     n_p = pk.cells_parallel if cells_parallel is None else cells_parallel
-    return ns * n_p * cell.mass_kg * (1.0 + pk.overhead_mass_fraction)
+    return _pack_mass_kg(ns * n_p, cell.mass_kg, pk.overhead_mass_fraction)
 
 
 def apply_changes(vehicle: Vehicle, changes: Mapping[str, float], *, coupled: bool = True) -> AppliedChange:

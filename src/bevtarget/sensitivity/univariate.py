@@ -29,6 +29,7 @@ import pandas as pd
 
 from bevtarget.errors import InputError
 from bevtarget.io.plots import save_figure
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import run_status
 from bevtarget.sensitivity.evaluate import (
     ProgressArg,
@@ -39,7 +40,6 @@ from bevtarget.sensitivity.evaluate import (
     run_jobs,
 )
 from bevtarget.sensitivity.parameters import get_parameter, not_applicable, resolve_parameters
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 FLAT_PCT = 1e-3  # |change| below this [%] everywhere: the figure does not respond ("flat")

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bevtarget.components.battery import pack_mass_kg, usable_energy_wh
 from bevtarget.components.maps import (
     RPM_TO_RAD_S,
     cell_ocv_map,
@@ -23,7 +24,7 @@ from bevtarget.components.maps import (
 )
 from bevtarget.components.tire import force_ratio_at, rolling_radius_m, slip_table
 from bevtarget.sim import layout as L
-from bevtarget.vehicle.schema import Axle, Battery, Motor, Vehicle
+from bevtarget.vehicle.schema import Axle, Motor, Vehicle
 
 G = 9.80665  # standard gravity [m/s²]
 MOTOR_ACTIVE_HEAT_J_PER_KG_K = 180.0  # 40 % of the mass (windings, stator) at 450 J/(kg K): estimate
@@ -100,20 +101,6 @@ def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], tuple]:
     return [vals[n] for n in L._AXLE], maps
 
 
-def battery_usable_energy_wh(battery: Battery) -> float:
-    """UBE = N_cells C ∫_{soc_min}^{soc_max} OCV(s) ds (chemical energy of the usable window)."""
-    ocv = cell_ocv_map(battery.cell)
-    s = np.linspace(battery.pack.soc_min, battery.pack.soc_max, 401)
-    u = np.interp(s, ocv.x, ocv.y)
-    n = battery.pack.cells_series * battery.pack.cells_parallel
-    return float(n * battery.cell.capacity_ah * np.trapezoid(u, s))
-
-
-def usable_energy_wh(v: Vehicle) -> float:
-    """Usable battery energy of a vehicle [Wh]."""
-    return battery_usable_energy_wh(v.battery)
-
-
 def compile_vehicle(v: Vehicle) -> CompiledVehicle:
     b, cell, pack = v.body, v.battery.cell, v.battery.pack
     m_test = b.curb_mass_kg + b.driver_mass_kg + b.payload_kg
@@ -126,7 +113,7 @@ def compile_vehicle(v: Vehicle) -> CompiledVehicle:
         if ax.drive is not None:
             inertia += ax.drive.motor_count * ax.drive.motor.rotor_inertia_kgm2 * ax.drive.transmission.ratio**2 / r**2
     n_cells = pack.cells_series * pack.cells_parallel
-    pack_mass = n_cells * cell.mass_kg * (1 + pack.overhead_mass_fraction)
+    pack_mass = pack_mass_kg(n_cells, cell.mass_kg, pack.overhead_mass_fraction)
     ctl = v.control
     gov = ctl.speed_governor_kmh / 3.6 if ctl.speed_governor_kmh else 1e9
     base = dict(
@@ -182,7 +169,7 @@ def compile_vehicle(v: Vehicle) -> CompiledVehicle:
         *a2("r2"), *a2("tau2"), rf, sf, rr, sr, dcs, dcp,
     )
     return CompiledVehicle(
-        vehicle=v, p=p, maps=maps, usable_energy_wh=usable_energy_wh(v), pack_mass_kg=pack_mass,
+        vehicle=v, p=p, maps=maps, usable_energy_wh=usable_energy_wh(v.battery), pack_mass_kg=pack_mass,
         nominal_energy_wh=n_cells * cell.capacity_ah * cell.nominal_voltage_v,
     )
 

@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import Status, run_status
 from bevtarget.targeting.targets import Targets
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 #: the runs plotted (procedure, trace name, title)

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from bevtarget.architecture import compose_vehicle, parse_code
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import Status, run_status
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 # spec Table 13 (thesis section 3.4), columns Sedan / SUV / Sport

@@ -1,8 +1,11 @@
 """Read and write vehicle definition files (YAML or TOML) with clear errors.
 
-``load_vehicle`` accepts a path to a ``.yaml``/``.yml``/``.toml`` file, the name of a
-shipped example (``sedan``), and, through registered resolvers, other references
-(an architecture code, a vehicle definition folder). A user mistake raises
+File level only: ``read_mapping`` (YAML/TOML), ``resolve_map_files`` (maps given as CSV
+files beside the vehicle file), ``parse_vehicle`` (validation), ``load_vehicle_file``,
+the shipped examples, ``with_overrides`` and ``dump_vehicle``. This module sits just
+above the schema and imports only the schema, the components and the errors; the one
+loader that dispatches any reference (a file, an example name, an architecture code, a
+vehicle definition folder) is ``bevtarget.loader.load_vehicle``. A user mistake raises
 ``InputError`` whose message lists one line per problem: file, field, what is wrong,
 the allowed range or type, and for unknown keys the closest valid key.
 """
@@ -11,7 +14,6 @@ from __future__ import annotations
 
 import difflib
 import tomllib
-from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -20,86 +22,21 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from bevtarget.components.map_types import Map1D, Map2D
-from bevtarget.errors import InputError
+from bevtarget.errors import InputError, format_validation_error
 from bevtarget.vehicle.schema import Vehicle
 
 EXAMPLES_PACKAGE = "bevtarget.examples"
 
-# Resolvers registered by other layers (catalog codes, Excel folders); each returns a
-# Vehicle or None when the reference is not theirs. Explicit registration, no magic.
-_RESOLVERS: list[Callable[[str], Vehicle | None]] = []
-
-
-def register_resolver(fn: Callable[[str], Vehicle | None]) -> None:
-    if fn not in _RESOLVERS:
-        _RESOLVERS.append(fn)
-
 
 def example_names() -> list[str]:
+    """Names of the shipped example vehicles (``sedan``, ...)."""
     root = resources.files(EXAMPLES_PACKAGE)
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".yaml"))
 
 
 def example_path(name: str) -> Path:
+    """The YAML file of a shipped example."""
     return Path(str(resources.files(EXAMPLES_PACKAGE).joinpath(f"{name}.yaml")))
-
-
-def _field_model(model: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel] | None:
-    """The pydantic model that owns the last element of ``loc``."""
-    cur: Any = model
-    for part in loc[:-1]:
-        if isinstance(part, int):
-            continue
-        if not (isinstance(cur, type) and issubclass(cur, BaseModel)) or part not in cur.model_fields:
-            return None
-        ann = cur.model_fields[part].annotation
-        nxt = None
-        for cand in getattr(ann, "__args__", (ann,)):
-            if isinstance(cand, type) and issubclass(cand, BaseModel):
-                nxt = cand
-        cur = nxt
-    return cur if isinstance(cur, type) and issubclass(cur, BaseModel) else None
-
-
-def _range_text(model: type[BaseModel] | None, name: str) -> str:
-    if model is None or name not in model.model_fields:
-        return ""
-    f = model.model_fields[name]
-    parts = []
-    for m in f.metadata:
-        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            v = getattr(m, attr, None)
-            if v is not None:
-                parts.append(f"{sym} {v}")
-    ann = getattr(f.annotation, "__name__", str(f.annotation))
-    txt = f"type {ann}"
-    if parts:
-        txt += ", allowed " + " and ".join(parts)
-    if f.description:
-        txt += f" ({f.description})"
-    return txt
-
-
-def format_validation_error(err: ValidationError, source: str, model: type[BaseModel] = Vehicle) -> list[str]:
-    lines = []
-    for e in err.errors():
-        loc = tuple(e["loc"])
-        path = ".".join(str(p) for p in loc) or "(top level)"
-        owner = _field_model(model, loc) if loc else model
-        name = str(loc[-1]) if loc else ""
-        if e["type"] == "extra_forbidden":
-            valid = list(owner.model_fields) if owner else []
-            close = difflib.get_close_matches(name, valid, n=1, cutoff=0.5)
-            hint = f"; did you mean '{close[0]}'?" if close else (f"; valid keys: {', '.join(valid)}" if valid else "")
-            lines.append(f"{source}: {path}: unknown key{hint}")
-        elif e["type"] == "missing":
-            lines.append(f"{source}: {path}: required field is missing ({_range_text(owner, name)})")
-        else:
-            got = e.get("input")
-            got_txt = f" (got {got!r})" if not isinstance(got, dict | list) else ""
-            rng = _range_text(owner, name)
-            lines.append(f"{source}: {path}: {e['msg']}{got_txt}" + (f"; {rng}" if rng else ""))
-    return lines
 
 
 def _model_of(annotation: Any) -> list[type]:
@@ -168,15 +105,28 @@ def resolve_map_files(data: Any, model: type[BaseModel], base_dir: Path, path: s
 
 
 def parse_vehicle(data: Any, source: str) -> Vehicle:
+    """Validate a mapping as a ``Vehicle``; ``InputError`` with one line per problem, naming ``source``."""
     if not isinstance(data, dict):
         raise InputError([f"{source}: the file must hold a mapping of fields (got {type(data).__name__})"])
     try:
         return Vehicle.model_validate(data)
     except ValidationError as err:
-        raise InputError(format_validation_error(err, source)) from None
+        raise InputError(format_validation_error(err, source, Vehicle)) from None
+
+
+def load_vehicle_file(path: Path) -> Vehicle:
+    """A vehicle from a ``.yaml``/``.yml``/``.toml`` file (maps may be CSV files beside it)."""
+    return parse_vehicle(resolve_map_files(read_mapping(path), Vehicle, path.parent), str(path))
+
+
+def load_example(name: str) -> Vehicle:
+    """A shipped example vehicle by name (see ``example_names``)."""
+    ep = example_path(name)
+    return parse_vehicle(read_mapping(ep), f"example '{name}' ({ep.name})")
 
 
 def read_mapping(path: Path) -> Any:
+    """The mapping held by a YAML or TOML file; ``InputError`` for unreadable or invalid files."""
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -192,39 +142,8 @@ def read_mapping(path: Path) -> Any:
     raise InputError([f"{path}: unsupported file type '{suffix}' (use .yaml, .yml or .toml)"])
 
 
-def load_vehicle(ref: str | Path | Vehicle) -> Vehicle:
-    """Load a vehicle from a file, an example name, or a registered reference."""
-    if isinstance(ref, Vehicle):
-        return ref
-    s = str(ref)
-    p = Path(s)
-    if p.is_file():
-        return parse_vehicle(resolve_map_files(read_mapping(p), Vehicle, p.parent), str(p))
-    if p.is_dir():  # a vehicle definition folder (one Excel workbook per component)
-        from bevtarget.io.vehicle_folder import load_vehicle_folder
-
-        return load_vehicle_folder(p)
-    if s in example_names():
-        ep = example_path(s)
-        return parse_vehicle(read_mapping(ep), f"example '{s}' ({ep.name})")
-    import bevtarget.architecture  # noqa: F401  (registers the architecture-code resolver)
-
-    for fn in _RESOLVERS:
-        v = fn(s)
-        if v is not None:
-            return v
-    hint = difflib.get_close_matches(s, example_names(), n=1)
-    raise InputError(
-        [
-            f"'{s}' is not a vehicle file, a shipped example ({', '.join(example_names())})"
-            + ", an architecture code or a vehicle definition folder"
-            + (f"; did you mean '{hint[0]}'?" if hint else "")
-        ]
-    )
-
-
 def dump_vehicle(vehicle: Vehicle, path: Path) -> None:
-    """Write a vehicle as YAML; ``load_vehicle`` reads it back identically."""
+    """Write a vehicle as YAML; ``load_vehicle_file`` (and ``bevtarget.loader.load_vehicle``) read it back identically."""
     data = vehicle.model_dump(mode="json", exclude_none=True)
     path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True), encoding="utf-8")
 
