@@ -39,7 +39,7 @@ def db(db_path):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return open_database(db_path, build_if_missing=False, progress=False)
+        return open_database(db_path)
 
 
 @pytest.fixture(scope="module")

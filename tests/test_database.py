@@ -27,6 +27,7 @@ from bevtarget.database import (
     DatabaseWarning,
     build_database,
     database_info,
+    ensure_database,
     export_database,
     open_database,
     reasons_of,
@@ -293,17 +294,25 @@ def test_single_axle_space(tmp_path: Path) -> None:
         build_database(path, workers=1, progress=False, limit=2)
 
 
-def test_open_database_builds_when_missing_and_notes_incomplete(tmp_path: Path,
-                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+def test_reading_never_builds_and_ensure_database_builds_explicitly(tmp_path: Path,
+                                                                     monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("BEVTARGET_HOME", str(tmp_path / "home"))
+    default = tmp_path / "home" / "architectures.duckdb"  # the documented default location
+    with pytest.raises(InputError, match="bevtarget db build"):  # reading a missing database never builds it
+        open_database()
+    assert not default.exists()
     calls: list[tuple[int, int]] = []
-    with pytest.warns(DatabaseWarning, match="holds 3 of 864"):
-        df = open_database(progress=False, workers=1, limit=3, on_progress=lambda d, t: calls.append((d, t)))
-    assert (tmp_path / "home" / "architectures.duckdb").exists()  # the documented default location
-    assert list(df["code"]) == SPACE[:3]
+    p = ensure_database(progress=False, workers=1, limit=3, on_progress=lambda d, t: calls.append((d, t)))
+    assert p == default and default.exists()
     assert calls[0] == (0, 3) and calls[-1] == (3, 3)
+    with pytest.warns(DatabaseWarning, match="holds 3 of 864"):
+        df = open_database()
+    assert list(df["code"]) == SPACE[:3]
+    # a database that holds architectures is left as it is (completing it is `bevtarget db build`)
+    assert ensure_database(progress=False, workers=1, limit=5, on_progress=lambda d, t: calls.append((d, t))) == p
+    assert calls[-1] == (3, 3)
     with pytest.raises(InputError, match="db build"):
-        open_database(tmp_path / "nothing.duckdb", build_if_missing=False, progress=False)
+        open_database(tmp_path / "nothing.duckdb")
 
 
 def test_exports_parquet_csv_excel(small_db: Path, tmp_path: Path) -> None:

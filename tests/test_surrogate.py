@@ -94,7 +94,7 @@ def test_what_if_flags_values_between_database_levels(surrogate):
 def test_validate_simulates_the_same_vehicle(surrogate, small_db):
     from bevtarget.database import open_database
 
-    df = open_database(small_db, build_if_missing=False, progress=False).set_index("code")
+    df = open_database(small_db).set_index("code")
     code = df.index[3]
     v = surrogate.validate(code).set_index("figure")
     for f in FIGS:

@@ -124,7 +124,7 @@ def load_database(path: Path) -> LoadedDatabase:
         return _CACHE[sig]
     with _LOCK, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DatabaseWarning)
-        df = open_database(path, build_if_missing=False, progress=False)
+        df = open_database(path)
         notes = tuple(str(w.message) for w in caught if issubclass(w.category, DatabaseWarning))
     info = database_info(path)
     loaded = LoadedDatabase(path, df, info, notes)

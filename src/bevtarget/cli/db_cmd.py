@@ -36,7 +36,8 @@ def build(
 
     rules = SpaceRules(single_axle=True) if single_axle else None
     try:
-        rep = build_database(db, rules=rules, workers=workers, scheduler=scheduler, progress=True, limit=limit,
+        rep = build_database(db, rules=rules, workers=workers, scheduler=scheduler, progress=True, console=err_console,
+                             limit=limit,
                              force=force)
     except KeyboardInterrupt:
         err_console.print("[yellow]interrupted:[/] the architectures finished so far are saved; "

@@ -31,7 +31,7 @@ _SECTION_STYLE = {"ids": "bold white on grey23", "params": "bold black on dark_s
 def _load(db: Path | None) -> tuple[Any, str | None]:
     from bevtarget.targeting.casestudy import load_db
 
-    return load_db(db, progress=None)
+    return load_db(db, progress=None, console=err_console)
 
 
 def _ask_or_force(question: str, force: bool, how: str) -> None:
@@ -366,7 +366,7 @@ def register(app: typer.Typer) -> None:
             force = True
         if not as_json:
             err_console.print("Case study (thesis §3.6): targets -> priorities -> choose -> validate", highlight=False)
-        r = run_case_study(safe, db=db, folder=studies, force=force, rank=rank, method=method)
+        r = run_case_study(safe, db=db, folder=studies, force=force, rank=rank, method=method, console=err_console)
         if as_json:
             print_json(r.to_json_dict())
             return

@@ -23,6 +23,7 @@ import multiprocessing
 import os
 import platform
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -32,9 +33,12 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from rich.console import Console
+
 import bevtarget
 from bevtarget.database import store
 from bevtarget.database.job import _jsonable, default_settings, simulate_architecture
+from bevtarget.database.query import has_rows
 from bevtarget.errors import InputError
 from bevtarget.parallel import default_workers, map_unordered
 from bevtarget.procedures.status import FIGURE_LABELS, PROCEDURES
@@ -79,12 +83,9 @@ def _now() -> str:
 
 def _rules_json(rules: Any) -> Any:
     if rules is None:
-        try:
-            from bevtarget.architecture import SpaceRules
+        from bevtarget.architecture import SpaceRules
 
-            rules = SpaceRules()
-        except (ImportError, TypeError):
-            return "default"
+        rules = SpaceRules()
     if dataclasses.is_dataclass(rules) and not isinstance(rules, type):
         return _jsonable(dataclasses.asdict(rules))
     if hasattr(rules, "model_dump"):
@@ -165,13 +166,13 @@ def _settings_diff(have: str | None, want: str) -> str:
 
 
 class _Progress:
-    """A rich progress bar on stderr (count, rate, ETA) and/or a callback ``(done, total)``."""
+    """A rich progress bar on ``console`` (count, rate, ETA) and/or a callback ``(done, total)``."""
 
-    def __init__(self, total: int, already: int, show: bool, callback: ProgressCallback | None):
+    def __init__(self, total: int, already: int, console: Console | None, callback: ProgressCallback | None):
         self.total, self.done, self.callback = total, already, callback
         self._bar = None
         self._task = None
-        if show and total > already:
+        if console is not None and total > already:
             from rich.progress import (
                 BarColumn,
                 MofNCompleteColumn,
@@ -183,8 +184,6 @@ class _Progress:
             )
             from rich.text import Text
 
-            from bevtarget.cli.common import err_console
-
             class Rate(ProgressColumn):
                 def render(self, task: Any) -> Text:
                     s = task.finished_speed or task.speed
@@ -192,7 +191,7 @@ class _Progress:
 
             self._bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), Rate(),
                                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
-                                 console=err_console, transient=False)
+                                 console=console, transient=False)
             self._bar.start()
             self._task = self._bar.add_task("architectures", total=total, completed=already)
         if callback is not None:
@@ -259,8 +258,8 @@ def _first_columns(codes: list[str], catalog: Any) -> dict[str, str]:
 
 
 def build_database(path: str | Path | None = None, rules: Any = None, workers: int | None = None,
-                   scheduler: str | None = None, progress: bool = True, *, limit: int | None = None,
-                   force: bool = False, codes: list[str] | None = None, settings: dict[str, Any] | None = None,
+                   scheduler: str | None = None, progress: bool = True, *, console: Console | None = None,
+                   limit: int | None = None, force: bool = False, codes: list[str] | None = None, settings: dict[str, Any] | None = None,
                    tests: list[str] | None = None, on_progress: ProgressCallback | None = None,
                    batch_rows: int = 16, batch_s: float = 2.0, chunk_size: int = 4) -> BuildReport:
     """Run the status of every architecture of the space into the DuckDB file ``path``.
@@ -276,7 +275,10 @@ def build_database(path: str | Path | None = None, rules: Any = None, workers: i
     scheduler : str, optional
         Dask scheduler address (``tcp://host:8786``) or ``"local"`` (a throw-away local cluster).
     progress : bool
-        Show a progress bar with count, rate and ETA on stderr.
+        Show a progress bar with count, rate and ETA (on ``console``).
+    console : rich.console.Console, optional
+        Where the progress bar goes (the CLI passes its stderr console); default a new
+        console on stderr.
     limit : int, optional
         Build only the first ``limit`` architectures of the space (enumeration order).
     force : bool
@@ -332,9 +334,48 @@ def build_database(path: str | Path | None = None, rules: Any = None, workers: i
         "settings": _canonical(cfg),
     }
 
+    display = (console if console is not None else Console(stderr=True)) if progress else None
     with _exclusive(path):
         return _build(path, catalog, space, index, targets, expected, cfg, limit, force, workers, scheduler,
-                      progress, on_progress, batch_rows, batch_s, chunk_size, t_start)
+                      display, on_progress, batch_rows, batch_s, chunk_size, t_start)
+
+
+def ensure_database(path: str | Path | None = None, *, progress: bool | None = None, console: Console | None = None,
+                    **build_options: Any) -> Path:
+    """Build the database at ``path`` when it holds no architectures yet; return its path.
+
+    The explicit first-run step of the commands that need a database (``bevtarget
+    casestudy``, the study commands): reading (``open_database``) never builds. A file
+    that already holds architectures is left as it is (an incomplete one is completed
+    by ``bevtarget db build``, which resumes).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Database file; default ``bevtarget.paths.default_db_path()``.
+    progress : bool, optional
+        Show a note and the build's progress bar; default: when stderr is a terminal.
+    console : rich.console.Console, optional
+        Where the note and the progress bar go; default a new console on stderr.
+    **build_options
+        Passed to ``build_database`` (``workers``, ``scheduler``, ``rules``, ``on_progress``...).
+
+    Returns
+    -------
+    Path
+        The database file.
+    """
+    from bevtarget.paths import default_db_path
+
+    p = Path(path) if path is not None else default_db_path()
+    if has_rows(p):
+        return p
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    if show:
+        out = console if console is not None else Console(stderr=True)
+        out.print(f"No architecture database yet: building it into {p} (once; later runs read it).", highlight=False)
+    build_database(p, progress=show, console=console, **build_options)
+    return p
 
 
 _BUILDING: set[str] = set()
@@ -358,7 +399,7 @@ def _exclusive(path: Path) -> Iterator[None]:
 
 def _build(path: Path, catalog: Any, space: list[str], index: dict[str, int], targets: list[str],
            expected: dict[str, str], cfg: dict[str, Any], limit: int | None, force: bool, workers: int | None,
-           scheduler: str | None, progress: bool, on_progress: ProgressCallback | None, batch_rows: int,
+           scheduler: str | None, progress: Console | None, on_progress: ProgressCallback | None, batch_rows: int,
            batch_s: float, chunk_size: int, t_start: float) -> BuildReport:
     try:
         con = store.connect(path)
@@ -411,7 +452,7 @@ def _build(path: Path, catalog: Any, space: list[str], index: dict[str, int], ta
 
 def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: dict[str, int], space: list[str],
          skipped: int, expected: dict[str, str], cfg: dict[str, Any], nworkers: int | None, scheduler: str | None,
-         progress: bool, on_progress: ProgressCallback | None, batch_rows: int, batch_s: float, chunk_size: int,
+         progress: Console | None, on_progress: ProgressCallback | None, batch_rows: int, batch_s: float, chunk_size: int,
          catalog: Any, t_start: float) -> BuildReport:
     job = functools.partial(simulate_architecture, settings=cfg["procedures"], tests=cfg["tests"])
     bar = _Progress(len(targets), skipped, progress, on_progress)

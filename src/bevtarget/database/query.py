@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -12,6 +11,7 @@ import pandas as pd
 
 import bevtarget
 from bevtarget.database import store
+from bevtarget.errors import InputError
 
 
 class DatabaseWarning(UserWarning):
@@ -88,32 +88,29 @@ def database_info(path: str | Path | None = None, *, check_current: bool = True)
     return out
 
 
-def _notify(msg: str, progress: bool) -> None:
-    if progress:
-        from bevtarget.cli.common import err_console
-
-        err_console.print(f"[yellow]note:[/] {msg}", highlight=False, soft_wrap=True)
+def _notify(msg: str, console: Any | None) -> None:
+    if console is not None:
+        console.print(f"[yellow]note:[/] {msg}", highlight=False, soft_wrap=True)
     else:
         warnings.warn(msg, DatabaseWarning, stacklevel=3)
 
 
-def open_database(path: str | Path | None = None, build_if_missing: bool = True, progress: bool | None = None,
-                  **build_options: Any) -> pd.DataFrame:
-    """The architectures table as a DataFrame (space order), building the file first if missing.
+def open_database(path: str | Path | None = None, *, console: Any | None = None) -> pd.DataFrame:
+    """The architectures table as a DataFrame (space order). Reading never builds.
 
     Parameters
     ----------
     path : str or Path, optional
         Database file; default ``bevtarget.paths.default_db_path()``
         (``$BEVTARGET_HOME/architectures.duckdb``).
-    build_if_missing : bool
-        When the file does not exist (or holds no architectures), build it (all cores,
-        with progress) before reading. ``False`` raises ``InputError`` instead.
-    progress : bool, optional
-        Show the build's progress bar and notes on stderr; default: when stderr is a terminal.
-        With ``False`` notes become ``DatabaseWarning`` warnings.
-    **build_options
-        Passed to ``build_database`` (``workers``, ``scheduler``, ``rules``, ``on_progress``...).
+    console : rich.console.Console, optional
+        Print the notes below on this console; default: ``DatabaseWarning`` warnings.
+
+    Raises
+    ------
+    InputError
+        When the file does not exist or holds no architectures: build it first with
+        ``bevtarget db build`` (or ``bevtarget.database.ensure_database``).
 
     Notes
     -----
@@ -121,22 +118,9 @@ def open_database(path: str | Path | None = None, build_if_missing: bool = True,
     catalog or model version is returned as it is, with a note that says how to complete or
     rebuild it.
     """
-    from bevtarget.errors import InputError
-
     p = _path(path)
-    if progress is None:
-        progress = sys.stderr.isatty()
-    if not _has_rows(p):
-        if not build_if_missing:
-            raise InputError(f"{p}: no architecture database here; run `bevtarget db build` to create it")
-        if progress:
-            from bevtarget.cli.common import err_console
-
-            err_console.print(f"No architecture database yet: building it into {p} (once; later runs read it).",
-                              highlight=False)
-        from bevtarget.database.build import build_database
-
-        build_database(p, progress=progress, **build_options)
+    if not has_rows(p):
+        raise InputError(f"{p}: no architecture database here; run `bevtarget db build` to create it")
     con = store.connect(p, read_only=True)
     try:
         df = con.execute(f"SELECT * FROM {store.TABLE} ORDER BY ordinal NULLS LAST, code").df()
@@ -145,14 +129,15 @@ def open_database(path: str | Path | None = None, build_if_missing: bool = True,
     info = database_info(p)
     if info.get("missing"):
         _notify(f"{p} holds {info['complete']} of {info['space_size']} architectures; "
-                "run `bevtarget db build` to complete it", progress)
+                "run `bevtarget db build` to complete it", console)
     if info.get("mismatch"):
         _notify(f"{p} was built with another catalog or model ({'; '.join(info['mismatch'])}); "
-                "run `bevtarget db build --force` to rebuild it", progress)
+                "run `bevtarget db build --force` to rebuild it", console)
     return df
 
 
-def _has_rows(p: Path) -> bool:
+def has_rows(p: Path) -> bool:
+    """Whether the database file ``p`` exists and holds at least one architecture."""
     if not p.exists():
         return False
     con = store.connect(p, read_only=True)

@@ -384,7 +384,7 @@ def fit_surrogate(db: pd.DataFrame | str | Path | None = None, figures: Sequence
     ----------
     db : DataFrame, path or None
         The architectures table (``open_database``), or a database file; default the
-        default database (built when missing).
+        default database (built first when it holds nothing, ``ensure_database``).
     figures : sequence of str, optional
         Figures to model (default :data:`DEFAULT_FIGURES`, those present).
     test_fraction : float
@@ -411,10 +411,12 @@ def fit_surrogate(db: pd.DataFrame | str | Path | None = None, figures: Sequence
     t0 = time.perf_counter()
     db_path = None
     if db is None or isinstance(db, str | Path):
-        from bevtarget.database import open_database
+        from bevtarget.database import ensure_database, open_database
 
         db_path = str(db) if db is not None else None
-        db = open_database(db, build_if_missing=db is None, progress=bool(progress))
+        if db is None:  # the default database is built on first use; a named file must exist
+            db = ensure_database(progress=bool(progress))
+        db = open_database(db)
     df = db[db["status"] == "ok"] if "status" in db.columns else db
     df = df.reset_index(drop=True)
     code_f = [c for c in CODE_FEATURES if c in df.columns] if use_codes else []

@@ -8,7 +8,7 @@ architecture is the best-scored one of the shortlist unless ``rank`` picks anoth
 thesis's engineer chose its number 4 by judgement).
 
 On embedded defaults: the database is ``bevtarget.paths.default_db_path()`` and is built
-(with progress) the first time it is needed.
+(with progress, explicitly by ``load_db``) the first time it is needed.
 """
 
 from __future__ import annotations
@@ -34,15 +34,21 @@ CASE_STUDY_TARGETS = Targets((
 CASE_STUDY_PRIORITIES = Priorities(performance=1, range=3, price=1)
 
 
-def load_db(db: pd.DataFrame | str | Path | None = None, progress: bool | None = None) -> tuple[pd.DataFrame, str | None]:
-    """(database DataFrame, its path or None): a DataFrame as is, else ``open_database`` (builds when missing)."""
+def load_db(db: pd.DataFrame | str | Path | None = None, progress: bool | None = None,
+            console: Any | None = None) -> tuple[pd.DataFrame, str | None]:
+    """(database DataFrame, its path or None): a DataFrame as is, else the file read by ``open_database``.
+
+    A file that holds no architectures yet is built first, explicitly
+    (``bevtarget.database.ensure_database``; ``progress`` default: when stderr is a
+    terminal). Notes and the progress bar go to ``console`` (a rich Console) when given,
+    else the notes are ``DatabaseWarning`` warnings.
+    """
     if isinstance(db, pd.DataFrame):
         return db, None
-    from bevtarget.database import open_database
-    from bevtarget.paths import default_db_path
+    from bevtarget.database import ensure_database, open_database
 
-    path = Path(db) if db is not None else default_db_path()
-    return open_database(path, build_if_missing=True, progress=progress), str(path)
+    path = ensure_database(db, progress=progress, console=console)
+    return open_database(path, console=console), str(path)
 
 
 @dataclass(frozen=True)
@@ -74,14 +80,16 @@ class CaseStudyResult:
 def run_case_study(name: str = CASE_STUDY_NAME, db: pd.DataFrame | str | Path | None = None,
                    folder: str | Path | None = None, force: bool = False, rank: int = 1,
                    method: str = "equal", targets: Targets = CASE_STUDY_TARGETS,
-                   priorities: Priorities = CASE_STUDY_PRIORITIES, progress: bool | None = None) -> CaseStudyResult:
+                   priorities: Priorities = CASE_STUDY_PRIORITIES, progress: bool | None = None,
+                   console: Any | None = None) -> CaseStudyResult:
     """Run the four stages into a new study ``name`` and return every stage's result.
 
     If the research or the priorities leave nothing, the stages stop there (the study
     records why: exclusion counts and nearest misses) and ``vehicle_folder`` and
-    ``validation`` are None.
+    ``validation`` are None. The database is built first when it holds nothing yet
+    (``load_db``; ``progress`` and ``console`` as there).
     """
-    frame, db_path = load_db(db, progress)
+    frame, db_path = load_db(db, progress, console)
     study = Study.create(name, folder=folder, force=force, targets=targets)
     res = research(study, frame, db_path=db_path)
     pr = prioritize(study, frame, priorities, method=method, db_path=db_path)
