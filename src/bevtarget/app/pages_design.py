@@ -150,9 +150,7 @@ def stage_vehicle() -> None:
     if fl.base_vehicle is not None and fl.vehicle is not fl.base_vehicle:
         c2.button("Back to the architecture's values", key="btn_reset_vehicle", on_click=_reset_vehicle)
     st.subheader("Current vehicle")
-    from bevtarget.app.pages_search import vehicle_summary
-
-    vehicle_summary(fl.vehicle, fl.base_vehicle)
+    ui.vehicle_summary(fl.vehicle, fl.base_vehicle)
     c1.button("Use this vehicle definition →", key="btn_confirm_vehicle", on_click=_confirm_vehicle, type="primary")
 
 
@@ -237,20 +235,6 @@ DEFAULT_OUTPUTS: tuple[str, ...] = (
 )
 
 
-def record(study: Any, kind: str, result: Any, summary: str) -> None:
-    """Write an analysis into the study (``<study>/analysis/``, logged), as ``--study`` does in the CLI."""
-    from bevtarget.sensitivity.results import save_to_study
-
-    with st.spinner("Saving the result in the study…"):
-        save_to_study(study, kind, result, summary=summary)
-
-
-def _workers() -> int | None:
-    """Worker processes for the analyses (the sidebar setting; None: all cores)."""
-    n = int(st.session_state.get("k.workers", 0) or 0)
-    return n or None
-
-
 def design_base() -> Any:
     """The vehicle the analyses start from: the one before an applied optimization, else the current one."""
     fl = ui.flow()
@@ -261,12 +245,6 @@ def _params_for(v: Any) -> list[str]:
     from bevtarget.sensitivity.parameters import PARAMETERS, not_applicable
 
     return [p for p, par in PARAMETERS.items() if not not_applicable(par, v)]
-
-
-def _param_label(name: str) -> str:
-    from bevtarget.sensitivity.parameters import get_parameter
-
-    return get_parameter(name).label
 
 
 def _fig_label(key: str) -> str:
@@ -319,7 +297,7 @@ def _tab_sensitivity(base: Any) -> None:
     ui.default("k.sens.outputs", _default_outputs())
     ui.default("k.sens.coupled", True)
     st.multiselect("Design parameters (each varied alone by its default percentages)", params, key="k.sens.params",
-                   format_func=_param_label)
+                   format_func=ui.param_label)
     st.multiselect("Figures", list(FIGURE_LABELS), key="k.sens.outputs", format_func=_fig_label)
     st.checkbox("Cell-count changes carry their pack mass into the curb mass (coupled)", key="k.sens.coupled")
     if st.button("Run the sensitivity analysis", key="btn_sens", type="primary"):
@@ -331,11 +309,11 @@ def _tab_sensitivity(base: Any) -> None:
             res = ui.run_with_progress(
                 "Univariate sensitivity",
                 lambda cb: univariate(base, sel, outputs=outs, coupled=bool(st.session_state["k.sens.coupled"]),
-                                      workers=_workers(), progress=cb),
+                                      workers=ui.workers(), progress=cb),
                 "Sensitivity analysis done")
             fl.sensitivity = res
             fl.what_if = None
-            record(fl.study, "sensitivity", res, f"univariate, {len(res.params)} parameters, {res.n_statuses} statuses")
+            ui.record(fl.study, "sensitivity", res, f"univariate, {len(res.params)} parameters, {res.n_statuses} statuses")
     res = fl.sensitivity
     if res is None:
         st.info("Run the analysis to see the matrix (about 0.1-0.3 s of simulation per variation).")
@@ -346,7 +324,7 @@ def _tab_sensitivity(base: Any) -> None:
     st.caption(f"{res.n_statuses} statuses in {res.elapsed_s:.1f} s. Sensitivity = figure change % / parameter "
                "change % (least-squares slope through the origin over the variations).")
     with st.expander("Trends and notes"):
-        st.dataframe(res.trend().rename(index=_fig_label, columns=_param_label), width="stretch")
+        st.dataframe(res.trend().rename(index=_fig_label, columns=ui.param_label), width="stretch")
         for n in res.notes:
             st.write(ui.md(n))
     saved = fl.study.folder / "analysis" / "sensitivity.xlsx"
@@ -376,7 +354,7 @@ def set_changes(changes_pct: dict[str, float]) -> None:
             st.session_state[k] = 0.0
     for p, c in changes_pct.items():
         st.session_state[_wi_key(p)] = round(float(c), 4)
-    st.session_state["k.wi.msg"] = "what-if set to " + ", ".join(f"{_param_label(p)} {c:+.2f} %"
+    st.session_state["k.wi.msg"] = "what-if set to " + ", ".join(f"{ui.param_label(p)} {c:+.2f} %"
                                                                    for p, c in changes_pct.items() if c)
 
 
@@ -420,7 +398,7 @@ def _tab_what_if(base: Any) -> None:
     res = fl.sensitivity
     missing = [p for p in applied_pct if res is None or p not in res.params]
     if missing:
-        st.warning("No sensitivity data for " + ", ".join(_param_label(p) for p in missing)
+        st.warning("No sensitivity data for " + ", ".join(ui.param_label(p) for p in missing)
                    + ": run the sensitivity matrix with these parameters for a prediction "
                    "(the changes can still be applied and validated by simulation).")
         fl.what_if = {"changes_pct": applied_pct, "predicted": None, "vehicle": ch.vehicle}
@@ -445,19 +423,8 @@ def _tab_what_if(base: Any) -> None:
         checks = check_targets(fl.study.targets, values,
                                {k: "not among the analysed figures" for k in fl.study.targets.keys if k not in values})
         st.markdown("**Targets with the predicted values**")
-        st.dataframe(checks_frame(checks), hide_index=True, width="stretch")
+        st.dataframe(ui.checks_frame(checks), hide_index=True, width="stretch")
     fl.what_if = {"changes_pct": applied_pct, "predicted": pred, "vehicle": ch.vehicle}
-
-
-def checks_frame(checks: list[Any]) -> pd.DataFrame:
-    """Target checks as a display table (units in the headers' cells)."""
-    rows = []
-    for c in checks:
-        rows.append({"Target": c.label, "Min": ui.fmt(c.min_value), "Max": ui.fmt(c.max_value),
-                     "Value": ui.fmt(c.value), "Met": "✓ met" if c.met else "✗ missed",
-                     "Margin": "—" if c.margin is None else f"{c.margin:+.4g} {c.unit}".strip(),
-                     "Checked at": c.stage, "Note": c.note})
-    return pd.DataFrame(rows)
 
 
 def _inverse_defaults(base: Any) -> tuple[str, list[str]]:
@@ -506,7 +473,7 @@ def _tab_inverse(base: Any) -> None:
     st.text_area("Targets, one per line (KEY>=VALUE, KEY<=VALUE; figures or design parameters)", key="k.inv.targets",
                  height=90, max_chars=2000)
     st.multiselect("Free parameters (within their default ranges)", _params_for(base), key="k.inv.free",
-                   format_func=_param_label)
+                   format_func=ui.param_label)
     if st.button("Solve", key="btn_inverse", type="primary"):
         with ui.user_errors("Inverse solve"), st.spinner("Solving by simulation…"):
             lines = [ln.strip() for ln in st.session_state["k.inv.targets"].splitlines() if ln.strip()]
@@ -514,13 +481,13 @@ def _tab_inverse(base: Any) -> None:
             if not free_sel:
                 raise InputError(["choose at least one free parameter"])
             fl.inverse = solve(base, lines, free_sel, coupled=bool(st.session_state.get("k.sens.coupled", True)))
-            record(fl.study, "inverse", fl.inverse, ("feasible: " if fl.inverse.feasible else "infeasible: ")
+            ui.record(fl.study, "inverse", fl.inverse, ("feasible: " if fl.inverse.feasible else "infeasible: ")
                    + "; ".join(lines))
     inv = fl.inverse
     if inv is None:
         return
     (st.success if inv.feasible else st.warning)(ui.md(inv.message))
-    st.dataframe(pd.DataFrame([{"Parameter": _param_label(p), "Change [%]": f"{c:+.3f}",
+    st.dataframe(pd.DataFrame([{"Parameter": ui.param_label(p), "Change [%]": f"{c:+.3f}",
                                 "New value": ui.fmt(inv.new_values.get(p))} for p, c in inv.changes_pct.items()]),
                  hide_index=True)
     t = inv.targets
@@ -555,7 +522,7 @@ def _tab_global(base: Any) -> None:
     st.caption("Global sensitivity over the parameters' whole ranges at once (SALib): interactions included, "
                "which the one-at-a-time matrix leaves out.")
     st.radio("Method", ["Morris screening", "Sobol indices"], key="k.gl.method", horizontal=True)
-    st.multiselect("Parameters", params, key="k.gl.params", format_func=_param_label)
+    st.multiselect("Parameters", params, key="k.gl.params", format_func=ui.param_label)
     st.multiselect("Figures", list(FIGURE_LABELS), key="k.gl.outputs", format_func=_fig_label)
     morris = st.session_state["k.gl.method"].startswith("Morris")
     c1, c2 = st.columns(2)
@@ -571,12 +538,12 @@ def _tab_global(base: Any) -> None:
             coupled = bool(st.session_state.get("k.sens.coupled", True))
             if morris:
                 fn = lambda cb: vehicle_morris(base, outs, ps, trajectories=n, seed=seed, coupled=coupled,  # noqa: E731
-                                               workers=_workers(), progress=cb)
+                                               workers=ui.workers(), progress=cb)
             else:
                 fn = lambda cb: vehicle_sobol(base, outs, ps, n=n, seed=seed, coupled=coupled,  # noqa: E731
-                                              workers=_workers(), progress=cb)
+                                              workers=ui.workers(), progress=cb)
             fl.global_result = ui.run_with_progress("Global sensitivity", fn, "Global sensitivity done")
-            record(fl.study, "morris" if morris else "sobol", fl.global_result,
+            ui.record(fl.study, "morris" if morris else "sobol", fl.global_result,
                    f"{'Morris r' if morris else 'Sobol N'}={n}, {fl.global_result.n_evaluations} statuses")
     g = fl.global_result
     if g is None:
@@ -619,7 +586,7 @@ def _tab_pareto(base: Any) -> None:
     c[2].selectbox("Objective 2", figs, key="k.po.o2", format_func=_fig_label)
     c[3].radio("Objective 2 is better", ["max", "min"], key="k.po.s2", horizontal=True,
                format_func=lambda s: {"max": "higher", "min": "lower"}[s])
-    st.multiselect("Parameters", params, key="k.po.params", format_func=_param_label)
+    st.multiselect("Parameters", params, key="k.po.params", format_func=ui.param_label)
     st.text_area("Constraints, one per line (e.g. t_0_100kmh_s<=3.5); optional", key="k.po.targets", height=70,
                  max_chars=2000)
     c = st.columns(3)
@@ -637,9 +604,9 @@ def _tab_pareto(base: Any) -> None:
                 lambda cb: pareto_front(base, ps, objs, cons, pop_size=int(st.session_state["k.po.pop"]),
                                         n_gen=int(st.session_state["k.po.gen"]), seed=int(st.session_state["k.po.seed"]),
                                         coupled=bool(st.session_state.get("k.sens.coupled", True)),
-                                        workers=_workers(), progress=cb),
+                                        workers=ui.workers(), progress=cb),
                 "Pareto front found")
-            record(fl.study, "pareto", fl.pareto, f"NSGA-II {fl.pareto.pop_size}x{fl.pareto.n_gen}, seed "
+            ui.record(fl.study, "pareto", fl.pareto, f"NSGA-II {fl.pareto.pop_size}x{fl.pareto.n_gen}, seed "
                    f"{fl.pareto.seed}: {len(fl.pareto.front)} points")
     pf = fl.pareto
     if pf is None:
@@ -657,7 +624,7 @@ def _tab_pareto(base: Any) -> None:
     st.plotly_chart(plots.pareto_scatter(front, o[0], o[1] if len(o) > 1 else o[0], highlight=int(pick)),
                     width="stretch", key="plot_pareto")
     show = [c for c in front.columns if c.endswith("_pct") or c in o or c == "feasible"]
-    st.dataframe(front[show].rename(columns=lambda c: _param_label(c[:-4]) + " change [%]" if c.endswith("_pct")
+    st.dataframe(front[show].rename(columns=lambda c: ui.param_label(c[:-4]) + " change [%]" if c.endswith("_pct")
                                     else _fig_label(c)), width="stretch")
     st.caption(f"{pf.n_evaluations} simulations in {pf.elapsed_s:.1f} s ({pf.pop_size} × {pf.n_gen}, seed {pf.seed}).")
     row = front.iloc[int(pick)]
@@ -670,7 +637,7 @@ def _apply_box(base: Any) -> None:
     st.subheader("Apply and go on")
     changes = current_changes(base)
     if fl.optimized_from is not None and fl.applied_changes_pct:
-        st.info(ui.md("Applied to the vehicle: " + ", ".join(f"{_param_label(p)} {c:+.2f} %"
+        st.info(ui.md("Applied to the vehicle: " + ", ".join(f"{ui.param_label(p)} {c:+.2f} %"
                                                               for p, c in fl.applied_changes_pct.items())))
     c1, c2, c3 = st.columns(3)
     if changes:

@@ -162,9 +162,7 @@ def stage_targets(db_path: Any) -> None:
     has_db = bool(info.get("exists")) and int(info.get("architectures", 0) or 0) > 0
     if not has_db:
         st.warning("There is no architecture database yet: build it first (the panel below, or the sidebar).")
-        from bevtarget.app import shell
-
-        shell.build_panel(db_path, key="main")
+        ui.build_panel(db_path, key="main")
         return
     if st.button("Architecture research", key="btn_research", type="primary", disabled=safe is None):
         _do_research(db_path, safe)
@@ -333,7 +331,7 @@ def stage_architecture() -> None:
         return
     st.success(ui.md(f"Vehicle {fl.vehicle.name}" + ("" if fl.code in fl.vehicle.name else f" (architecture {fl.code})")
                      + f"; its definition folder: {fl.study.vehicle_folder}"))
-    vehicle_summary(fl.vehicle, fl.base_vehicle if fl.base_vehicle is not fl.vehicle else None)
+    ui.vehicle_summary(fl.vehicle, fl.base_vehicle if fl.base_vehicle is not fl.vehicle else None)
     _vehicle_files()
     st.button("Continue to 4. Vehicle definition →", key="next_architecture", on_click=ui.go_to, args=("vehicle",),
               type="primary")
@@ -352,43 +350,6 @@ def _do_choose(code: str) -> None:
         fl.base_vehicle = v
         fl.vehicle = v
         st.session_state["veh_ver"] = st.session_state.get("veh_ver", 0) + 1
-
-
-def vehicle_summary(vehicle: Any, reference: Any = None) -> None:
-    """The vehicle's main parameters (and the change from ``reference`` when given)."""
-    from bevtarget.targeting.targets import label
-    from bevtarget.targeting.validate import vehicle_values
-
-    vals = vehicle_values(vehicle)
-    ref = vehicle_values(reference) if reference is not None else {}
-    rows = []
-    for k, v in vals.items():
-        lab = label(k) if label(k) != k else _extra_label(k)
-        scale = 1.0
-        if k.startswith("peak_power"):  # W -> kW for display
-            lab, scale = lab.replace("[W]", "[kW]"), 1e-3
-        row = {"Parameter": lab, "Value": ui.fmt(None if v is None else v * scale)}
-        if reference is not None:
-            r = ref.get(k)
-            row["Architecture"] = ui.fmt(None if r is None else r * scale)
-            row["Changed"] = "yes" if r is not None and v is not None and abs(float(v) - float(r)) > 1e-12 * max(
-                1.0, abs(float(r))) else ""
-        rows.append(row)
-    rows.insert(0, {"Parameter": "Tires front / rear", "Value": f"{vehicle.front.tire.size} / {vehicle.rear.tire.size}",
-                    **({"Architecture": f"{reference.front.tire.size} / {reference.rear.tire.size}", "Changed": ""}
-                       if reference is not None else {})})
-    st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch", height=35 * (len(rows) + 1) + 3)
-
-
-def _extra_label(k: str) -> str:
-    return {
-        "peak_torque_front_nm": "Front peak torque, all motors [N·m]",
-        "peak_torque_rear_nm": "Rear peak torque, all motors [N·m]",
-        "peak_power_front_w": "Front peak power, all motors [W]",
-        "peak_power_rear_w": "Rear peak power, all motors [W]",
-        "peak_power_total_w": "Total peak power [W]",
-        "front_torque_share": "Front share of the torque demand [-]",
-    }.get(k, k)
 
 
 def _vehicle_files() -> None:

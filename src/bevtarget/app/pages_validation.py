@@ -25,10 +25,8 @@ def stage_validation() -> None:
     st.header(STAGES["validation"])
     v = fl.vehicle
     if fl.optimized_from is not None and fl.applied_changes_pct:
-        from bevtarget.app.pages_design import _param_label
-
         st.caption(ui.md(f"Vehicle {v.name}, with the optimization applied: "
-                         + ", ".join(f"{_param_label(p)} {c:+.2f} %" for p, c in fl.applied_changes_pct.items())))
+                         + ", ".join(f"{ui.param_label(p)} {c:+.2f} %" for p, c in fl.applied_changes_pct.items())))
     else:
         st.caption(ui.md(f"Vehicle {v.name} as defined in stage 4 (no optimization applied)."))
     if st.button("Run the status and check the targets", key="btn_validate", type="primary"):
@@ -40,9 +38,7 @@ def stage_validation() -> None:
     n = len(res.checks)
     met = n - len(res.missed)
     (st.success if res.all_met else st.warning)(f"{met} of {n} targets met.")
-    from bevtarget.app.pages_design import checks_frame
-
-    st.dataframe(checks_frame(res.checks), hide_index=True, width="stretch")
+    st.dataframe(ui.checks_frame(res.checks), hide_index=True, width="stretch")
     rep = fl.rule_check
     if rep is not None:
         st.subheader("Rule based vs simulated")
@@ -90,14 +86,10 @@ def _do_validate() -> None:
                 sens = None
             bar.progress(0.7, text="Rule-based prediction against the simulation"
                          + ("" if sens is not None else " (first a sensitivity analysis of the changed parameters)"))
-            from bevtarget.app.pages_design import _workers
-
             fl.rule_check = rule_based(fl.optimized_from, fl.applied_changes_pct, sensitivity=sens,
                                        coupled=bool(st.session_state.get("k.sens.coupled", True)),
-                                       workers=_workers())
-            from bevtarget.app.pages_design import record
-
-            record(fl.study, "rule_based", fl.rule_check,
+                                       workers=ui.workers())
+            ui.record(fl.study, "rule_based", fl.rule_check,
                    f"mean reliability {100 * fl.rule_check.mean_reliability:.2f} %")
         bar.progress(1.0, text="done")
         box.update(label="Validation done", state="complete", expanded=False)

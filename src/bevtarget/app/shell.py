@@ -20,25 +20,6 @@ def db_path() -> Path:
     return Path(st.session_state["db_path"])
 
 
-def build_panel(path: Path, key: str) -> None:
-    """Build (or complete) the database at ``path`` with a progress bar (the same build as the CLI)."""
-    ui.default(f"k.db_limit_{key}", 0)
-    st.number_input("Build only the first N architectures of the space (0 = all of them; a small number gives "
-                    "a quick trial database)", min_value=0, max_value=100000, step=10, key=f"k.db_limit_{key}")
-    if st.button("Build the architecture database", key=f"btn_build_{key}", type="primary"):
-        limit = int(st.session_state.get(f"k.db_limit_{key}") or 0) or None
-        try:
-            report = ui.run_with_progress(
-                f"Simulating the architectures into {path.name}",
-                lambda cb: services.build_database(path, cb, limit=limit),
-                "Database built")
-        except InputError as exc:
-            ui.show_input_error(exc, "The database could not be built")
-            return
-        st.success(f"{report.computed} architectures simulated ({report.ok} ok, {report.failed} failed) in "
-                   f"{report.build_s:.0f} s; the database holds {report.complete}.")
-
-
 def _sidebar_database() -> None:
     path = db_path()
     st.subheader("Architecture database")
@@ -67,7 +48,7 @@ def _sidebar_database() -> None:
                 st.session_state["db_path"] = str(p)
                 st.rerun()
     with st.expander("Build or complete the database"):
-        build_panel(path, key="side")
+        ui.build_panel(path, key="side")
 
 
 def _sidebar_study() -> None:
@@ -92,10 +73,7 @@ def open_study(path: Path) -> None:
     """Button callback: reopen a saved study and replay its stages with the same library calls."""
     from bevtarget.app import pages_search
     from bevtarget.app.state import Flow
-    from bevtarget.io.vehicle_folder import load_vehicle_folder
-    from bevtarget.targeting.priorities import Priorities
-    from bevtarget.targeting.study import Study, prioritize
-    from bevtarget.targeting.targets import find_architectures
+    from bevtarget.targeting.study import Study, replay_study
 
     name = st.session_state.get("k.open_study")
     fl = Flow()
@@ -103,19 +81,15 @@ def open_study(path: Path) -> None:
         study = Study.open(str(name), folder=services.studies_root())
         fl.study = study
         pages_search.targets_to_widgets(study.name, study.targets)
-        if study.research is not None:
-            db = services.load_database(path)
-            fl.research = find_architectures(db.frame, study.targets)
-            if study.priorities is not None:
-                pri = Priorities(**study.priorities["priorities"])
-                for d, p in pri.as_dict().items():
-                    st.session_state[f"k.p.{d}"] = p
-                st.session_state["k.p.method"] = study.priorities.get("method", "equal")
-                fl.priority_result = prioritize(study, db.frame, pri, method=st.session_state["k.p.method"],
-                                                db_path=path)
-        if study.choice and study.vehicle_folder is not None and study.vehicle_folder.is_dir():
-            v = load_vehicle_folder(study.vehicle_folder)
-            fl.code, fl.base_vehicle, fl.vehicle = study.choice["code"], v, v
+        rep = replay_study(study, lambda: services.load_database(path).frame, db_path=path)
+        fl.research = rep.research
+        if rep.priorities is not None:
+            for d, p in rep.priorities.as_dict().items():
+                st.session_state[f"k.p.{d}"] = p
+            st.session_state["k.p.method"] = rep.method
+            fl.priority_result = rep.priority_result
+        if rep.vehicle is not None:
+            fl.code, fl.base_vehicle, fl.vehicle = rep.code, rep.vehicle, rep.vehicle
             st.session_state["k.choice"] = fl.code
             st.session_state["veh_ver"] = st.session_state.get("veh_ver", 0) + 1
         fl.messages.append(f"Opened study {study.name}; its stages were replayed on the current database.")

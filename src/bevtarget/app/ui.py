@@ -1,4 +1,10 @@
-"""Small Streamlit helpers shared by the stages: kept widget values, messages, number formats."""
+"""Streamlit helpers and widgets shared by the stages and the shell.
+
+Kept widget values, messages, number formats, and the widgets more than one page shows:
+the database build panel, the vehicle summary, the target-check table, parameter labels,
+the analysis workers setting and saving an analysis into the study. Pages import this
+module (never each other or the shell); the shell imports the pages.
+"""
 
 from __future__ import annotations
 
@@ -6,11 +12,13 @@ import math
 import re
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
 import streamlit as st
 
+from bevtarget.app import services
 from bevtarget.app.state import Flow
 from bevtarget.errors import InputError
 
@@ -125,3 +133,92 @@ def run_with_progress(title: str, fn: Callable[[Callable[[int, int], None]], Any
         bar.progress(1.0, text="done")
         box.update(label=done_text or f"{title}: done", state="complete", expanded=False)
     return out
+
+
+# --------------------------------------------------------------------------- shared widgets
+def build_panel(path: Path, key: str) -> None:
+    """Build (or complete) the database at ``path`` with a progress bar (the same build as the CLI)."""
+    default(f"k.db_limit_{key}", 0)
+    st.number_input("Build only the first N architectures of the space (0 = all of them; a small number gives "
+                    "a quick trial database)", min_value=0, max_value=100000, step=10, key=f"k.db_limit_{key}")
+    if st.button("Build the architecture database", key=f"btn_build_{key}", type="primary"):
+        limit = int(st.session_state.get(f"k.db_limit_{key}") or 0) or None
+        try:
+            report = run_with_progress(
+                f"Simulating the architectures into {path.name}",
+                lambda cb: services.build_database(path, cb, limit=limit),
+                "Database built")
+        except InputError as exc:
+            show_input_error(exc, "The database could not be built")
+            return
+        st.success(f"{report.computed} architectures simulated ({report.ok} ok, {report.failed} failed) in "
+                   f"{report.build_s:.0f} s; the database holds {report.complete}.")
+
+
+def vehicle_summary(vehicle: Any, reference: Any = None) -> None:
+    """The vehicle's main parameters (and the change from ``reference`` when given)."""
+    from bevtarget.targeting.targets import label
+    from bevtarget.targeting.validate import vehicle_values
+
+    vals = vehicle_values(vehicle)
+    ref = vehicle_values(reference) if reference is not None else {}
+    rows = []
+    for k, v in vals.items():
+        lab = label(k) if label(k) != k else _extra_label(k)
+        scale = 1.0
+        if k.startswith("peak_power"):  # W -> kW for display
+            lab, scale = lab.replace("[W]", "[kW]"), 1e-3
+        row = {"Parameter": lab, "Value": fmt(None if v is None else v * scale)}
+        if reference is not None:
+            r = ref.get(k)
+            row["Architecture"] = fmt(None if r is None else r * scale)
+            row["Changed"] = "yes" if r is not None and v is not None and abs(float(v) - float(r)) > 1e-12 * max(
+                1.0, abs(float(r))) else ""
+        rows.append(row)
+    rows.insert(0, {"Parameter": "Tires front / rear", "Value": f"{vehicle.front.tire.size} / {vehicle.rear.tire.size}",
+                    **({"Architecture": f"{reference.front.tire.size} / {reference.rear.tire.size}", "Changed": ""}
+                       if reference is not None else {})})
+    st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch", height=35 * (len(rows) + 1) + 3)
+
+
+def _extra_label(k: str) -> str:
+    return {
+        "peak_torque_front_nm": "Front peak torque, all motors [N·m]",
+        "peak_torque_rear_nm": "Rear peak torque, all motors [N·m]",
+        "peak_power_front_w": "Front peak power, all motors [W]",
+        "peak_power_rear_w": "Rear peak power, all motors [W]",
+        "peak_power_total_w": "Total peak power [W]",
+        "front_torque_share": "Front share of the torque demand [-]",
+    }.get(k, k)
+
+
+def checks_frame(checks: list[Any]) -> pd.DataFrame:
+    """Target checks as a display table (units in the headers' cells)."""
+    rows = []
+    for c in checks:
+        rows.append({"Target": c.label, "Min": fmt(c.min_value), "Max": fmt(c.max_value),
+                     "Value": fmt(c.value), "Met": "✓ met" if c.met else "✗ missed",
+                     "Margin": "—" if c.margin is None else f"{c.margin:+.4g} {c.unit}".strip(),
+                     "Checked at": c.stage, "Note": c.note})
+    return pd.DataFrame(rows)
+
+
+def param_label(name: str) -> str:
+    """Display label of a design parameter (``bevtarget.sensitivity.parameters``)."""
+    from bevtarget.sensitivity.parameters import get_parameter
+
+    return get_parameter(name).label
+
+
+def record(study: Any, kind: str, result: Any, summary: str) -> None:
+    """Write an analysis into the study (``<study>/analysis/``, logged), as ``--study`` does in the CLI."""
+    from bevtarget.sensitivity.results import save_to_study
+
+    with st.spinner("Saving the result in the study…"):
+        save_to_study(study, kind, result, summary=summary)
+
+
+def workers() -> int | None:
+    """Worker processes for the analyses (the sidebar setting; None: all cores)."""
+    n = int(st.session_state.get("k.workers", 0) or 0)
+    return n or None

@@ -37,8 +37,7 @@ def build(
     rules = SpaceRules(single_axle=True) if single_axle else None
     try:
         rep = build_database(db, rules=rules, workers=workers, scheduler=scheduler, progress=True, console=err_console,
-                             limit=limit,
-                             force=force)
+                             limit=limit, force=force)
     except KeyboardInterrupt:
         err_console.print("[yellow]interrupted:[/] the architectures finished so far are saved; "
                           "run the same command again to resume.", highlight=False, soft_wrap=True)

@@ -13,7 +13,8 @@ The workflow functions here are UI-agnostic (the CLI and the web app call them):
 * :func:`research` — targets -> matching architectures (thesis §3.1);
 * :func:`prioritize` — priorities -> clusters, scores, shortlist (§3.2);
 * :func:`choose_architecture` — a code (or shortlist rank) -> the vehicle folder (§3.3);
-* :func:`bevtarget.targeting.validate.validate_study` — simulate the (edited) vehicle (§3.6).
+* :func:`bevtarget.targeting.validate.validate_study` — simulate the (edited) vehicle (§3.6);
+* :func:`replay_study` — recompute a saved study's stages on the current database.
 
 Study names are sanitized (:func:`safe_study_name`): letters, digits, ``-``, ``_`` and
 ``.`` (spaces become ``_``, accents are dropped); a name with a path separator, ``..``,
@@ -30,7 +31,7 @@ import re
 import shutil
 import tempfile
 import unicodedata
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -459,3 +460,62 @@ def choose_architecture(study: Study, code: str | None = None, rank: int | None 
     study.add_log("choose", f"architecture {code} -> {dest}" + ("" if in_short else " (not on the shortlist)"))
     study.save()
     return dest
+
+
+@dataclass(frozen=True)
+class StudyReplay:
+    """A saved study's stages recomputed with the same workflow calls (``replay_study``).
+
+    ``research`` is None when the study has no research stage yet; ``priorities``,
+    ``method`` and ``priority_result`` when it has no priorities stage; ``code`` and
+    ``vehicle`` when no architecture was chosen (or its vehicle folder is gone).
+    """
+
+    study: Study
+    research: ResearchResult | None = None
+    priorities: Priorities | None = None
+    method: str = "equal"
+    priority_result: PriorityResult | None = None
+    code: str | None = None
+    vehicle: Any = None
+
+
+def replay_study(study: Study, db: pd.DataFrame | Callable[[], pd.DataFrame],
+                 db_path: str | Path | None = None) -> StudyReplay:
+    """Replay the stages a saved study went through on the current database.
+
+    The research (the study's targets against ``db``), the priorities (the saved
+    priorities and method, through :func:`prioritize`, which records them again), and the
+    chosen vehicle (read back from the study's vehicle folder, the engineer's edits
+    included).
+
+    Parameters
+    ----------
+    study : Study
+        An opened study (``Study.open``).
+    db : DataFrame or callable
+        The architectures table, or a function returning it (called only when the study
+        has a research stage, so a study without one needs no database).
+    db_path : str or Path, optional
+        The database file, recorded with the priorities.
+
+    Returns
+    -------
+    StudyReplay
+    """
+    from bevtarget.io.vehicle_folder import load_vehicle_folder
+
+    research_result = pri = pr = None
+    method = "equal"
+    if study.research is not None:
+        frame = db() if callable(db) else db
+        research_result = find_architectures(frame, study.targets)
+        if study.priorities is not None:
+            pri = Priorities(**study.priorities["priorities"])
+            method = str(study.priorities.get("method", "equal"))
+            pr = prioritize(study, frame, pri, method=method, db_path=db_path)
+    code = vehicle = None
+    if study.choice and study.vehicle_folder is not None and study.vehicle_folder.is_dir():
+        vehicle = load_vehicle_folder(study.vehicle_folder)
+        code = str(study.choice["code"])
+    return StudyReplay(study, research_result, pri, method, pr, code, vehicle)
