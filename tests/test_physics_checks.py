@@ -22,6 +22,7 @@ import math
 import numpy as np
 import pytest
 
+from bevtarget import architecture as arch
 from bevtarget.components.maps import cell_ocv_map
 from bevtarget.data.cycles import WLTC_PHASES_S, constant_speed, wltc_class3b
 from bevtarget.loader import load_vehicle
@@ -57,7 +58,6 @@ def test_energy_audit_closes_on_every_real_car_and_procedure():
 def test_energy_audit_closes_on_catalog_architectures_sample():
     """A deterministic sample of 30 catalog architectures (every k-th of the enumeration), WLTC,
     acceleration and charging. All 864 with every procedure: bench/energy_audit_catalog.py."""
-    arch = pytest.importorskip("bevtarget.architecture", reason="bevtarget.architecture not available yet")
     archs = arch.enumerate_architectures()
     assert len(archs) >= 30
     step = len(archs) / 30.0

@@ -67,12 +67,11 @@ def label(key: str) -> str:
     got = FIGURE_LABELS.get(key) or PARAMETER_LABELS.get(key) or CODE_LABELS.get(key)
     if got:
         return got
-    try:
-        from bevtarget.database import label_for
+    from bevtarget.database.export import (
+        label_for,  # points down; imported here to keep duckdb off the import path
+    )
 
-        return label_for(key)
-    except ImportError:  # pragma: no cover - the database package is part of bevtarget
-        return key
+    return label_for(key)
 
 
 def unit(key: str) -> str:

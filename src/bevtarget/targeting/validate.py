@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bevtarget.architecture import architecture_parameters
+from bevtarget.errors import InputError
 from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import Status, run_status
 from bevtarget.targeting.targets import Targets
@@ -209,7 +211,6 @@ def validate_study(study: Any, vehicle: Vehicle | str | Path | None = None,
     out_dir : path, optional
         Default ``<study>/validation``.
     """
-    from bevtarget.errors import InputError
     from bevtarget.targeting.study import _now
 
     if vehicle is None:
@@ -220,13 +221,13 @@ def validate_study(study: Any, vehicle: Vehicle | str | Path | None = None,
     extra: dict[str, float] = {}
     notes: dict[str, str] = {}
     if study.choice and "cost_usd" in study.targets.keys:
+        code = study.choice["code"]
         try:
-            from bevtarget.architecture import architecture_parameters
-
-            extra["cost_usd"] = float(architecture_parameters(study.choice["code"])["cost_usd"])
-            notes["cost_usd"] = f"catalog cost of architecture {study.choice['code']} (edits are not costed)"
-        except (ImportError, KeyError, InputError):
-            pass
+            extra["cost_usd"] = float(architecture_parameters(code)["cost_usd"])
+        except InputError as exc:  # e.g. the catalog changed since the choice: say so, never drop the target
+            raise InputError([f"study '{study.name}': the cost target needs the catalog cost of architecture {code}: "
+                              + p for p in exc.problems]) from None
+        notes["cost_usd"] = f"catalog cost of architecture {code} (edits are not costed)"
     res = validate_vehicle(vehicle, study.targets, out_dir or study.validation_dir, extra, notes,
                            on_progress=on_progress)
     rec = res.to_json_dict()
