@@ -142,3 +142,28 @@ def test_every_architecture_in_the_database_closes_its_energy_audit(db):
     assert len(ok) == len(db) == 144
     assert ok.energy_audit_max_rel_error.notna().all()
     assert float(ok.energy_audit_max_rel_error.max()) < 1e-3
+
+
+def test_case_study_builds_a_missing_database_first_and_reading_alone_never_does(tmp_path, monkeypatch):
+    """``load_db`` (``bevtarget casestudy``, the study commands) builds explicitly; ``open_database`` refuses."""
+    from bevtarget.database import build as build_module
+    from bevtarget.database import open_database
+    from bevtarget.errors import InputError
+    from bevtarget.targeting.casestudy import load_db
+
+    path = tmp_path / "first_run.duckdb"
+    with pytest.raises(InputError, match="bevtarget db build"):
+        open_database(path)
+    assert not path.exists()
+    real = build_module.build_database
+    calls = []
+
+    def small_build(p, **kw):  # the same build, cut to 2 architectures to stay quick
+        calls.append(p)
+        return real(p, **{**kw, "limit": 2, "workers": 1})
+
+    monkeypatch.setattr(build_module, "build_database", small_build)
+    frame, where = load_db(path, progress=False)
+    assert calls == [path] and where == str(path) and len(frame) == 2
+    frame, _ = load_db(path, progress=False)  # the second run reads the file as it is
+    assert calls == [path] and len(frame) == 2

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 
 from bevtarget.errors import InputError
 from bevtarget.targeting import Priorities, Study, Target, Targets, safe_study_name
-from bevtarget.targeting.study import choose_architecture, prioritize, research
+from bevtarget.targeting.study import choose_architecture, prioritize, replay_study, research
 from bevtarget.targeting.validate import validate_study
 
 CODES = ["4111133033011", "4111111011012", "1111111011011", "4333333033012", "8222233033022", "2111111011011"]
@@ -165,6 +165,36 @@ def test_new_research_clears_the_shortlist_but_keeps_the_choice(tmp_path, db):
         choose_architecture(s, rank=1)
     with pytest.raises(InputError, match="position 1"):
         choose_architecture(s, code="9111111011011")
+
+
+def test_replay_recomputes_the_stages_of_a_saved_study(tmp_path, db, db_path):
+    s = Study.create("replayed", folder=tmp_path, targets=TARGETS)
+    loads = []
+
+    def frame():
+        loads.append(1)
+        return db
+
+    empty = replay_study(Study.open("replayed", folder=tmp_path), frame)
+    assert empty.research is None and empty.priority_result is None and empty.vehicle is None and loads == []
+    res = research(s, db, db_path=db_path)
+    pr = prioritize(s, db, Priorities(range=3, price=2), method="equal", db_path=db_path)
+    choose_architecture(s, rank=1)
+    rep = replay_study(Study.open("replayed", folder=tmp_path), frame, db_path=db_path)
+    assert loads == [1]  # the database is read once, only because the study has a research stage
+    assert sorted(rep.research.codes) == sorted(res.codes)
+    assert rep.priorities == Priorities(range=3, price=2) and rep.method == "equal"
+    assert list(rep.priority_result.codes) == list(pr.codes)
+    assert rep.code == pr.codes[0] and rep.vehicle.name == f"replayed ({pr.codes[0]})"
+
+
+def test_cost_target_is_never_dropped_silently(tmp_path):
+    """The cost of the chosen architecture is the catalog's; when it cannot be had, validation says so."""
+    s = Study.create("costed", folder=tmp_path, targets=Targets((Target("cost_usd", None, 60000.0),)))
+    choose_architecture(s, code="1111111011011")
+    s.choice["code"] = "9111111011011"  # e.g. the catalog lost that battery since the choice
+    with pytest.raises(InputError, match="cost target needs the catalog cost of architecture 9111111011011"):
+        validate_study(s)
 
 
 # --------------------------------------------------------------------------- CLI
