@@ -194,7 +194,15 @@ def test_the_loader_is_on_top_of_what_it_dispatches() -> None:
 
 
 def test_no_registration_on_import() -> None:
-    """The loader dispatches explicitly: no module registers itself into another at import."""
-    hits = [str(p.relative_to(ROOT)) for p in ROOT.rglob("*.py")
-            if "register_resolver" in p.read_text(encoding="utf-8")]
+    """The loader dispatches explicitly: no module registers itself into another at import,
+    and no package module is imported only for its side effects (``import x  # noqa: F401``)."""
+    hits = []
+    for p in ROOT.rglob("*.py"):
+        text = p.read_text(encoding="utf-8")
+        if "register_resolver" in text:
+            hits.append(f"{p.relative_to(ROOT)}: register_resolver")
+        for line in text.splitlines():
+            if (p.name != "__init__.py"  # a package's re-exports are its public names, not side effects
+                    and line.strip().startswith(("import bevtarget", "from bevtarget")) and "noqa: F401" in line):
+                hits.append(f"{p.relative_to(ROOT)}: {line.strip()}")
     assert hits == []
