@@ -12,11 +12,12 @@ from __future__ import annotations
 import pytest
 
 from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures import epa, wltp
 from bevtarget.procedures.depletion import at_test_mass
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import compile_vehicle
-from bevtarget.vehicle.load import load_vehicle, with_overrides
+from bevtarget.vehicle.load import with_overrides
 
 
 @pytest.fixture(scope="module")

@@ -42,7 +42,7 @@ MODEL_VERSION = "1"
 
 # public name -> (module, attribute in it; None = the module itself)
 _FACADE: dict[str, tuple[str, str | None]] = {
-    "load_vehicle": ("bevtarget.vehicle.load", "load_vehicle"),
+    "load_vehicle": ("bevtarget.loader", "load_vehicle"),
     "Vehicle": ("bevtarget.vehicle.schema", "Vehicle"),
     "compile_vehicle": ("bevtarget.sim.compile", "compile_vehicle"),
     "CompiledVehicle": ("bevtarget.sim.compile", "CompiledVehicle"),

@@ -15,10 +15,10 @@ import pandas as pd
 
 from bevtarget.data.cycles import Cycle
 from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.sim import run as _sim_run
 from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
 from bevtarget.sim.run import DriveRun, EnergyAudit, Trace
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 Figure = float | None

@@ -1,17 +1,18 @@
 """Read and write vehicle definition files (YAML or TOML) with clear errors.
 
-``load_vehicle`` accepts a path to a ``.yaml``/``.yml``/``.toml`` file, the name of a
-shipped example (``sedan``), and, through registered resolvers, other references
-(an architecture code, a vehicle definition folder). A user mistake raises
+File level only: ``read_mapping`` (YAML/TOML), ``resolve_map_files`` (maps given as CSV
+files beside the vehicle file), ``parse_vehicle`` (validation), ``load_vehicle_file``,
+the shipped examples, ``with_overrides`` and ``dump_vehicle``. This module sits just
+above the schema and imports only the schema, the components and the errors; the one
+loader that dispatches any reference (a file, an example name, an architecture code, a
+vehicle definition folder) is ``bevtarget.loader.load_vehicle``. A user mistake raises
 ``InputError`` whose message lists one line per problem: file, field, what is wrong,
 the allowed range or type, and for unknown keys the closest valid key.
 """
 
 from __future__ import annotations
 
-import difflib
 import tomllib
-from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -20,34 +21,21 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from bevtarget.components.map_types import Map1D, Map2D
-from bevtarget.errors import InputError
-from bevtarget.errors import format_validation_error as _format_validation_error
+from bevtarget.errors import InputError, format_validation_error
 from bevtarget.vehicle.schema import Vehicle
 
 EXAMPLES_PACKAGE = "bevtarget.examples"
 
-# Resolvers registered by other layers (catalog codes, Excel folders); each returns a
-# Vehicle or None when the reference is not theirs. Explicit registration, no magic.
-_RESOLVERS: list[Callable[[str], Vehicle | None]] = []
-
-
-def register_resolver(fn: Callable[[str], Vehicle | None]) -> None:
-    if fn not in _RESOLVERS:
-        _RESOLVERS.append(fn)
-
 
 def example_names() -> list[str]:
+    """Names of the shipped example vehicles (``sedan``, ...)."""
     root = resources.files(EXAMPLES_PACKAGE)
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".yaml"))
 
 
 def example_path(name: str) -> Path:
+    """The YAML file of a shipped example."""
     return Path(str(resources.files(EXAMPLES_PACKAGE).joinpath(f"{name}.yaml")))
-
-
-def format_validation_error(err: ValidationError, source: str, model: type[BaseModel] = Vehicle) -> list[str]:
-    """``bevtarget.errors.format_validation_error`` with the vehicle schema as the default model."""
-    return _format_validation_error(err, source, model)
 
 
 def _model_of(annotation: Any) -> list[type]:
@@ -116,15 +104,28 @@ def resolve_map_files(data: Any, model: type[BaseModel], base_dir: Path, path: s
 
 
 def parse_vehicle(data: Any, source: str) -> Vehicle:
+    """Validate a mapping as a ``Vehicle``; ``InputError`` with one line per problem, naming ``source``."""
     if not isinstance(data, dict):
         raise InputError([f"{source}: the file must hold a mapping of fields (got {type(data).__name__})"])
     try:
         return Vehicle.model_validate(data)
     except ValidationError as err:
-        raise InputError(format_validation_error(err, source)) from None
+        raise InputError(format_validation_error(err, source, Vehicle)) from None
+
+
+def load_vehicle_file(path: Path) -> Vehicle:
+    """A vehicle from a ``.yaml``/``.yml``/``.toml`` file (maps may be CSV files beside it)."""
+    return parse_vehicle(resolve_map_files(read_mapping(path), Vehicle, path.parent), str(path))
+
+
+def load_example(name: str) -> Vehicle:
+    """A shipped example vehicle by name (see ``example_names``)."""
+    ep = example_path(name)
+    return parse_vehicle(read_mapping(ep), f"example '{name}' ({ep.name})")
 
 
 def read_mapping(path: Path) -> Any:
+    """The mapping held by a YAML or TOML file; ``InputError`` for unreadable or invalid files."""
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -140,60 +141,8 @@ def read_mapping(path: Path) -> Any:
     raise InputError([f"{path}: unsupported file type '{suffix}' (use .yaml, .yml or .toml)"])
 
 
-def load_vehicle(ref: str | Path | Vehicle) -> Vehicle:
-    """Load a vehicle from a file, an example name, or a registered reference.
-
-    Parameters
-    ----------
-    ref : str, pathlib.Path or Vehicle
-        One of: a ``.yaml``/``.yml``/``.toml`` vehicle file (map fields may name ``.csv`` files
-        beside it); a shipped example (``"sedan"``; ``example_names()`` lists them); an
-        architecture code (``"5222211011021"``, composed from the catalog); a vehicle
-        definition folder (one Excel workbook per component). A ``Vehicle`` is returned as it is.
-
-    Returns
-    -------
-    Vehicle
-        Validated; every value SI with its unit in its field name (``curb_mass_kg``,
-        ``peak_power_w``), ``sources`` naming where each value comes from.
-
-    Raises
-    ------
-    InputError
-        One line per problem: the file, the field, what is wrong and the allowed range, or,
-        for an unknown reference, what references are accepted (with the closest example name).
-    """
-    if isinstance(ref, Vehicle):
-        return ref
-    s = str(ref)
-    p = Path(s)
-    if p.is_file():
-        return parse_vehicle(resolve_map_files(read_mapping(p), Vehicle, p.parent), str(p))
-    if p.is_dir():  # a vehicle definition folder (one Excel workbook per component)
-        from bevtarget.io.vehicle_folder import load_vehicle_folder
-
-        return load_vehicle_folder(p)
-    if s in example_names():
-        ep = example_path(s)
-        return parse_vehicle(read_mapping(ep), f"example '{s}' ({ep.name})")
-    import bevtarget.architecture  # noqa: F401  (registers the architecture-code resolver)
-
-    for fn in _RESOLVERS:
-        v = fn(s)
-        if v is not None:
-            return v
-    hint = difflib.get_close_matches(s, example_names(), n=1)
-    raise InputError(
-        [
-            f"'{s}' is not a vehicle file, a shipped example ({', '.join(example_names())})"
-            + ", an architecture code or a vehicle definition folder"
-            + (f"; did you mean '{hint[0]}'?" if hint else "")
-        ]
-    )
-
-
 def dump_vehicle(vehicle: Vehicle, path: Path) -> None:
-    """Write a vehicle as YAML; ``load_vehicle`` reads it back identically."""
+    """Write a vehicle as YAML; ``load_vehicle_file`` (and ``bevtarget.loader.load_vehicle``) read it back identically."""
     data = vehicle.model_dump(mode="json", exclude_none=True)
     path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True), encoding="utf-8")
 
