@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bevtarget.components.battery import solve_current
+from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.components.maps import Interp1D, interp2
 from bevtarget.components.tire import radius_from_size
 from bevtarget.data.cycles import constant_speed, wltc_class3b
@@ -14,7 +15,6 @@ from bevtarget.sim import layout as L
 from bevtarget.sim.compile import compile_vehicle
 from bevtarget.sim.run import run_cycle, run_wot
 from bevtarget.vehicle.load import load_vehicle, with_overrides
-from bevtarget.components.map_types import Map1D, Map2D
 
 
 @pytest.fixture(scope="module")

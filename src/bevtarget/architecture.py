@@ -41,6 +41,7 @@ import itertools
 from dataclasses import astuple, dataclass, fields
 from typing import Any, Literal
 
+from bevtarget import units
 from bevtarget.catalog import Catalog, load_catalog
 from bevtarget.errors import InputError
 from bevtarget.vehicle.load import parse_vehicle, register_resolver, with_overrides
@@ -51,60 +52,11 @@ CODE_LENGTH = 13
 CODE_ALIASES: dict[str, str] = {"111111011011": "1111111011011"}
 MAX_MOTORS_PER_AXLE = 2
 
-FIELD_LABELS: dict[str, str] = {
-    "hvbs": "HVBS code (battery pack)",
-    "vhcl": "VHCL code (body)",
-    "aero": "AERO code (aerodynamics)",
-    "whl_front": "front WHL code (wheels)",
-    "whl_rear": "rear WHL code (wheels)",
-    "trsm_front": "front TRSM code (transmission)",
-    "mtr_front": "front MTR code (motor)",
-    "inv_front": "front INV code (inverter)",
-    "mtr_rear": "rear MTR code (motor)",
-    "trsm_rear": "rear TRSM code (transmission)",
-    "inv_rear": "rear INV code (inverter)",
-    "n_mtr_front": "number of front motors",
-    "n_mtr_rear": "number of rear motors",
-}
-
-#: Every key of ``architecture_parameters`` with its display label; the first block is the
-#: thesis's Table 12 "main parameters" (``MAIN_PARAMETERS``), in its order.
-PARAMETER_LABELS: dict[str, str] = {
-    "usable_energy_kwh": "Usable battery energy (UBE) [kWh]",
-    "cells_series": "Cells in series [-]",
-    "cells_parallel": "Cells in parallel [-]",
-    "curb_mass_kg": "Curb mass [kg]",
-    "frontal_area_m2": "Frontal area [m²]",
-    "drag_coefficient": "Drag coefficient Cx [-]",
-    "rolling_radius_front_m": "Front rolling radius [m]",
-    "rolling_radius_rear_m": "Rear rolling radius [m]",
-    "rolling_resistance_kg_per_t": "Tire rolling resistance [kg/t]",
-    "friction_coefficient": "Tire friction coefficient [-]",
-    "aux_load_w": "Auxiliary consumption [W]",
-    "gear_ratio_front": "Front gear ratio [-]",
-    "gear_ratio_rear": "Rear gear ratio [-]",
-    "cost_usd": "Cost of the main components [USD]",
-    "nominal_energy_kwh": "Nominal battery energy [kWh]",
-    "pack_nominal_voltage_v": "Pack nominal voltage [V]",
-    "pack_mass_kg": "Battery pack mass [kg]",
-    "non_powertrain_mass_kg": "Non-powertrain mass [kg]",
-    "motors_mass_kg": "Motors mass [kg]",
-    "inverters_mass_kg": "Inverters mass [kg]",
-    "transmissions_mass_kg": "Transmissions mass [kg]",
-    "peak_torque_front_nm": "Front peak motor torque (all motors) [N·m]",
-    "peak_torque_rear_nm": "Rear peak motor torque (all motors) [N·m]",
-    "peak_power_front_w": "Front peak motor power (all motors) [W]",
-    "peak_power_rear_w": "Rear peak motor power (all motors) [W]",
-    "peak_power_total_w": "Total peak motor power [W]",
-    "front_torque_share": "Front torque share (fixed split) [-]",
-    "body_cost_usd": "Body (glider) cost [USD]",
-    "battery_cost_usd": "Battery cost [USD]",
-    "motors_cost_usd": "Motors cost [USD]",
-    "inverters_cost_usd": "Inverters cost [USD]",
-    "transmissions_cost_usd": "Transmissions cost [USD]",
-    "powertrain_cost_usd": "Powertrain cost [USD]",
-}
-MAIN_PARAMETERS: tuple[str, ...] = tuple(list(PARAMETER_LABELS)[:14])
+#: The code fields as named in messages, and every key of ``architecture_parameters`` with its
+#: display label (thesis Table 12 "main parameters" first, ``MAIN_PARAMETERS``): the registry's.
+FIELD_LABELS: dict[str, str] = units.CODE_FIELD_LABELS
+PARAMETER_LABELS: dict[str, str] = units.PARAMETER_LABELS
+MAIN_PARAMETERS: tuple[str, ...] = units.MAIN_PARAMETERS
 
 
 @dataclass(frozen=True, order=True)

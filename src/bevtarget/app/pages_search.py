@@ -363,7 +363,7 @@ def vehicle_summary(vehicle: Any, reference: Any = None) -> None:
     ref = vehicle_values(reference) if reference is not None else {}
     rows = []
     for k, v in vals.items():
-        lab = label(k) if label(k) != k else _extra_label(k)
+        lab = label(k)
         scale = 1.0
         if k.startswith("peak_power"):  # W -> kW for display
             lab, scale = lab.replace("[W]", "[kW]"), 1e-3
@@ -378,17 +378,6 @@ def vehicle_summary(vehicle: Any, reference: Any = None) -> None:
                     **({"Architecture": f"{reference.front.tire.size} / {reference.rear.tire.size}", "Changed": ""}
                        if reference is not None else {})})
     st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch", height=35 * (len(rows) + 1) + 3)
-
-
-def _extra_label(k: str) -> str:
-    return {
-        "peak_torque_front_nm": "Front peak torque, all motors [N·m]",
-        "peak_torque_rear_nm": "Rear peak torque, all motors [N·m]",
-        "peak_power_front_w": "Front peak power, all motors [W]",
-        "peak_power_rear_w": "Rear peak power, all motors [W]",
-        "peak_power_total_w": "Total peak power [W]",
-        "front_torque_share": "Front share of the torque demand [-]",
-    }.get(k, k)
 
 
 def _vehicle_files() -> None:

@@ -14,7 +14,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from bevtarget.architecture import PARAMETER_LABELS
+from bevtarget import units
 from bevtarget.cli.common import console, print_json, user_errors
 from bevtarget.cli.common import fmt_value as _fmt
 
@@ -23,29 +23,12 @@ catalog_app = typer.Typer(help="The component catalog: battery packs and cells, 
 architecture_app = typer.Typer(help="Architecture codes (thesis Table 12): parse, compose the vehicle, "
                                "enumerate the architecture space.", no_args_is_help=True)
 
-# unit suffix -> display unit, longest first
-_UNITS: list[tuple[str, str]] = [
-    ("_usd_per_kwh", "USD/kWh"), ("_usd_per_kw", "USD/kW"), ("_kg_per_t", "kg/t"), ("_kg_per_m3", "kg/m³"),
-    ("_j_per_kgk", "J/(kg·K)"), ("_j_per_k", "J/K"), ("_k_per_w", "K/W"), ("_kgm2", "kg·m²"),
-    ("_kwh", "kWh"), ("_wh", "Wh"), ("_usd", "USD"), ("_kg", "kg"), ("_m2", "m²"), ("_nm", "N·m"),
-    ("_rpm", "rpm"), ("_ah", "Ah"), ("_ohm", "Ω"), ("_kmh", "km/h"), ("_mps", "m/s"), ("_kw", "kW"),
-    ("_w", "W"), ("_v", "V"), ("_a", "A"), ("_s", "s"), ("_c", "°C"), ("_m", "m"),
-]
-
-
-
 SCHEMA_DEFAULT = "default of the vehicle schema (bevtarget.vehicle.schema; see docs/MODEL.md)"
 
 
 def unit_of(name: str) -> str:
-    """Display unit of a unit-suffixed field name ('-' when dimensionless)."""
-    n = name.lower()
-    for suffix, unit in _UNITS:
-        if n.endswith(suffix):
-            return unit
-    return "-"
-
-
+    """Display unit of a unit-suffixed field name ('-' when dimensionless; the registry ``bevtarget.units``)."""
+    return units.unit(name) or "-"
 
 
 def _flatten(d: Any, prefix: str = "") -> dict[str, Any]:
@@ -262,7 +245,7 @@ def _architecture_show(code: str, as_json: bool, out: Path | None) -> None:
     t2.add_column("Parameter")
     t2.add_column("Value", justify="right")
     for k, val in params.items():
-        t2.add_row(escape(PARAMETER_LABELS.get(k, k)), _fmt(val))
+        t2.add_row(escape(units.label(k)), _fmt(val))
     console.print(t2)
     console.print(f"[dim]curb mass: {escape(v.sources.get('body.curb_mass_kg', ''))}[/]", highlight=False)
     if out is not None:

@@ -18,80 +18,34 @@ from typing import Any
 
 import pandas as pd
 
-from bevtarget.architecture import PARAMETER_LABELS as ARCH_PARAMETER_LABELS
+from bevtarget import units
 from bevtarget.database import store
 from bevtarget.database.query import _path, reasons_of
 from bevtarget.errors import InputError
-from bevtarget.procedures.status import FIGURE_LABELS
+from bevtarget.units import FIGURE_LABELS
 
 FORMATS = ("parquet", "csv", "excel")
 _SUFFIX = {".parquet": "parquet", ".pq": "parquet", ".csv": "csv", ".xlsx": "excel"}
 
-CODE_LABELS: dict[str, str] = {
-    "code": "Simulation code",
-    "hvbs": "HVBS code",
-    "vhcl": "VHCL code",
-    "aero": "AERO code",
-    "whl_front": "Front WHL code",
-    "whl_rear": "Rear WHL code",
-    "trsm_front": "Front TRSM code",
-    "mtr_front": "Front MTR code",
-    "inv_front": "Front INV code",
-    "mtr_rear": "Rear MTR code",
-    "trsm_rear": "Rear TRSM code",
-    "inv_rear": "Rear INV code",
-    "n_mtr_front": "# of front MTR",
-    "n_mtr_rear": "# of rear MTR",
-}
-# thesis Table 12 "main parameters" in its wording and order, then the other parameters, with units
-_THESIS_WORDING: dict[str, str] = {
-    "usable_energy_kwh": "UBE [kWh]",
-    "curb_mass_kg": "Curb weight [kg]",
-    "frontal_area_m2": "Frontal surface [m²]",
-    "drag_coefficient": "Cx [-]",
-    "rolling_radius_front_m": "Front rolling radius [m]",
-    "rolling_radius_rear_m": "Rear rolling radius [m]",
-    "rolling_resistance_kg_per_t": "Tire rolling resistance [kg/t]",
-    "friction_coefficient": "Tire friction coefficient [-]",
-    "aux_load_w": "Aux. consumption [W]",
-    "gear_ratio_front": "Front gear ratio [-]",
-    "gear_ratio_rear": "Rear gear ratio [-]",
-    "cost_usd": "Component cost (body + powertrain) [USD]",
-}
-PARAMETER_LABELS: dict[str, str] = {**_THESIS_WORDING,
-                                    **{k: v for k, v in ARCH_PARAMETER_LABELS.items() if k not in _THESIS_WORDING}}
-NOTE_LABELS: dict[str, str] = {
-    "status": "Status",
-    "error": "Error",
-    "reasons": "Why a figure is empty",
-}
+# the labels are the registry's (bevtarget.units); the workbook uses the thesis's Table 12 wording
+CODE_LABELS: dict[str, str] = units.CODE_LABELS
+PARAMETER_LABELS: dict[str, str] = {k: units.label(k, thesis=True) for k in units.PARAMETER_LABELS}
+NOTE_LABELS: dict[str, str] = units.NOTE_LABELS
 GROUP_TITLES = {"codes": "Component codes", "parameters": "Main parameters",
                 "figures": "Performance and range results", "notes": "Notes"}
 GROUP_FILLS = {"codes": "D9D9D9", "parameters": "C6E0B4", "figures": "FFE699", "notes": "F2F2F2"}  # thesis colours
-_UNITS = (  # suffix -> unit, longest first, for labels of keys nobody labelled
-    ("_wh_per_km", "Wh/km"), ("_kg_per_t", "kg/t"), ("_kgm2", "kg·m²"), ("_kwh", "kWh"), ("_wh", "Wh"),
-    ("_kmh", "km/h"), ("_mps2", "m/s²"), ("_mps", "m/s"), ("_usd", "USD"), ("_rpm", "rpm"), ("_pct", "%"),
-    ("_min", "min"), ("_kw", "kW"), ("_nm", "N·m"), ("_m2", "m²"), ("_kg", "kg"), ("_km", "km"), ("_mm", "mm"),
-    ("_ah", "Ah"), ("_ohm", "Ω"), ("_w", "W"), ("_v", "V"), ("_a", "A"), ("_s", "s"), ("_c", "°C"), ("_m", "m"),
-)
 _FORMATS = {"s": "0.00", "km/h": "0.0", "km": "0", "Wh/km": "0.0", "kWh": "0.0", "kg": "0", "-": "0.000",
             "kW": "0.0", "A": "0", "V": "0", "%": "0.0", "min": "0.0", "m": "0.000", "m²": "0.00", "W": "0",
             "USD": "#,##0", "kg/t": "0.0", "m/s²": "0.00"}
 
 
 def label_for(key: str) -> str:
-    """Display label with unit for any column key ("Label [unit]")."""
-    for table in (CODE_LABELS, PARAMETER_LABELS, FIGURE_LABELS, NOTE_LABELS):
-        if key in table:
-            return table[key]
-    for suf, unit in _UNITS:
-        if key.endswith(suf):
-            return f"{key[: -len(suf)].replace('_', ' ').capitalize()} [{unit}]"
-    return f"{key.replace('_', ' ').capitalize()} [-]"
+    """Display label with unit for any column key ("Label [unit]"; thesis wording where it has one)."""
+    return units.label(key, thesis=True)
 
 
 def _unit(label: str) -> str:
-    return label[label.rfind("[") + 1 : -1] if label.endswith("]") else ""
+    return units.unit_of_label(label)
 
 
 def _resolve_format(out: Path, fmt: str | None) -> str:

@@ -68,6 +68,7 @@ from openpyxl.utils import get_column_letter
 from openpyxl.utils.exceptions import InvalidFileException
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import units
 from bevtarget.components import maps as gen
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
@@ -138,20 +139,9 @@ MAP_SHEETS: dict[str, str] = {
     "dc_power_curve": "dc_power_curve",
 }
 
-_UNITS = (
-    ("_kg_per_m3", "kg/m³"), ("_kg_per_t", "kg/t"), ("_j_per_kgk", "J/(kg·K)"), ("_j_per_k", "J/K"),
-    ("_k_per_w", "K/W"), ("_kgm2", "kg·m²"), ("_m2", "m²"), ("_mps", "m/s"), ("_kmh", "km/h"), ("_rpm", "rpm"),
-    ("_nm", "N·m"), ("_kg", "kg"), ("_w", "W"), ("_m", "m"), ("_c", "°C"), ("_s", "s"), ("_ah", "Ah"),
-    ("_a", "A"), ("_v", "V"), ("_ohm", "Ω"), ("_pct", "%"),
-)
-
-
 def unit_of(name: str) -> str:
-    """Display unit of a field from its suffix ("-" for dimensionless numbers, "" for text)."""
-    for suf, u in _UNITS:
-        if name.endswith(suf):
-            return u
-    return ""
+    """Display unit of a numeric field from its name ("-" dimensionless; the registry ``bevtarget.units``)."""
+    return units.unit(name)
 
 
 # --------------------------------------------------------------------------- schema walk
@@ -346,7 +336,7 @@ def _param_sheet(book: _Book, rows: list[_Row], sources: dict[str, str], title: 
             ws.cell(row=r, column=1, value=row.path)
             book.put(ws, r, 2, row.value)
             kind, _ = _leaf_kind(f.annotation)
-            ws.cell(row=r, column=3, value=unit_of(row.name) or ("-" if kind in ("float", "int") else ""))
+            ws.cell(row=r, column=3, value=unit_of(row.name) if kind in ("float", "int") else "")
             ws.cell(row=r, column=4, value=range_text(row.model, row.name))
             if src:
                 ws.cell(row=r, column=5, value=src)

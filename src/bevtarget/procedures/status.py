@@ -14,6 +14,7 @@ from typing import Any
 
 import pandas as pd
 
+from bevtarget import units
 from bevtarget.errors import InputError
 from bevtarget.procedures import (
     acceleration,
@@ -41,69 +42,13 @@ PROCEDURES: dict[str, ModuleType] = {
     "power_limits": power_limits,
 }
 
-# every figure with its display label and unit (for tables, workbooks and the app)
-FIGURE_LABELS: dict[str, str] = {
-    "curb_mass_kg": "Curb mass [kg]",
-    "test_mass_kg": "Test mass (curb + driver + payload) [kg]",
-    "usable_energy_kwh": "Usable battery energy (UBE) [kWh]",
-    "nominal_energy_kwh": "Nominal battery energy [kWh]",
-    "pack_mass_kg": "Battery pack mass [kg]",
-    "wltc_consumption_battery_wh_per_km": "WLTC consumption at the battery [Wh/km]",
-    "wltc_consumption_grid_wh_per_km": "WLTC consumption from the grid [Wh/km]",
-    "wltc_range_km": "WLTC (EU) range [km]",
-    "wltc_powertrain_efficiency": "WLTC powertrain efficiency [-]",
-    "wltc_front_torque_share": "WLTC front share of traction torque [-]",
-    "wltc_max_speed_error_kmh": "WLTC largest speed-trace error [km/h]",
-    "wltc_distance_km": "WLTC distance driven [km]",
-    "wltc_regen_recovered_wh_per_km": "WLTC wheel energy recovered by regen [Wh/km]",
-    "wltc_low_consumption_wh_per_km": "WLTC Low phase consumption [Wh/km]",
-    "wltc_medium_consumption_wh_per_km": "WLTC Medium phase consumption [Wh/km]",
-    "wltc_high_consumption_wh_per_km": "WLTC High phase consumption [Wh/km]",
-    "wltc_extra_high_consumption_wh_per_km": "WLTC Extra High phase consumption [Wh/km]",
-    "cs150_consumption_wh_per_km": "Consumption at 150 km/h [Wh/km]",
-    "cs150_range_km": "Range at 150 km/h [km]",
-    "rollout_1ft_s": "One-foot rollout [s]",
-    "t_0_60mph_s": "0-60 mph [s]",
-    "t_0_60mph_excl_rollout_s": "0-60 mph excl. 1-ft rollout [s]",
-    "t_0_100kmh_s": "0-100 km/h [s]",
-    "t_0_100kmh_excl_rollout_s": "0-100 km/h excl. 1-ft rollout [s]",
-    "t_0_200kmh_s": "0-200 km/h [s]",
-    "t_0_200kmh_excl_rollout_s": "0-200 km/h excl. 1-ft rollout [s]",
-    "t_0_300kmh_s": "0-300 km/h [s]",
-    "t_0_300kmh_excl_rollout_s": "0-300 km/h excl. 1-ft rollout [s]",
-    "quarter_mile_s": "Quarter mile [s]",
-    "quarter_mile_excl_rollout_s": "Quarter mile excl. 1-ft rollout [s]",
-    "quarter_mile_exit_speed_kmh": "Quarter mile exit speed [km/h]",
-    "max_acceleration_mps2": "Peak acceleration [m/s²]",
-    "t_80_120kmh_s": "80-120 km/h [s]",
-    "t_100_140kmh_s": "100-140 km/h [s]",
-    "t_100_200kmh_s": "100-200 km/h [s]",
-    "t_40_70kmh_s": "40-70 km/h [s]",
-    "t_60_130kmh_s": "60-130 km/h [s]",
-    "t_80_150kmh_s": "80-150 km/h [s]",
-    "t_100_230kmh_s": "100-230 km/h [s]",
-    "top_speed_kmh": "Top speed [km/h]",
-    "max_launch_grade_pct": "Steepest start grade [%]",
-    "max_hold_grade_pct": "Steepest grade held without derating [%]",
-    "charge_ac_5_85_min": "AC charge 5-85 % [min]",
-    "charge_ac_grid_energy_kwh": "AC charge 5-85 % energy from the grid [kWh]",
-    "charge_ac_loss_kwh": "AC charge 5-85 % losses [kWh]",
-    "charge_dc_5_85_min": "DC charge 5-85 % [min]",
-    "charge_dc_grid_energy_kwh": "DC charge 5-85 % energy from the station [kWh]",
-    "charge_dc_loss_kwh": "DC charge 5-85 % losses [kWh]",
-    "charge_dc_peak_power_kw": "DC charge peak power at the battery [kW]",
-    "charge_dc_mean_power_kw": "DC charge mean power at the battery [kW]",
-    "peak_battery_power_3s_kw": "Max battery power, 3 s, 35 °C [kW]",
-    "peak_battery_current_3s_a": "Max battery current, 3 s, 35 °C [A]",
-    "min_pack_voltage_v": "Min pack voltage during high-power discharge [V]",
-    "peak_mech_power_3s_kw": "Max mechanical power, 3 s, 35 °C [kW]",
-    "energy_audit_max_rel_error": "Energy audit, largest relative error [-]",
-}
+# every figure with its display label and unit (for tables, workbooks and the app): the registry's
+FIGURE_LABELS: dict[str, str] = units.FIGURE_LABELS
 
 
 def figure_unit(key: str) -> str:
-    lab = FIGURE_LABELS.get(key, "")
-    return lab[lab.rfind("[") + 1 : -1] if "[" in lab else ""
+    """Display unit of a figure ("-" dimensionless; the registry ``bevtarget.units``)."""
+    return units.unit(key)
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,8 @@ Numba treats these module-level ints as compile-time constants. Names carry unit
 
 from __future__ import annotations
 
+from bevtarget import units
+
 # ----------------------------------------------------------------- parameter vector
 _P = [
     "mass_test_kg", "mass_eq_kg", "cda_m2", "air_density_kg_per_m3", "roll_coef", "cg_height_m", "wheelbase_m",
@@ -45,29 +47,17 @@ AX_F = len(_P)
 AX_R = len(_P) + N_AXLE_PARAMS
 
 # ----------------------------------------------------------------- trace channels
-CHANNELS = [
-    ("time_s", "Time [s]"), ("speed_mps", "Speed [m/s]"), ("distance_m", "Distance [m]"),
-    ("accel_mps2", "Acceleration [m/s²]"), ("speed_ref_mps", "Reference speed [m/s]"),
-    ("force_demand_n", "Driver force demand [N]"),
-    ("wheel_force_front_n", "Front wheel force [N]"), ("wheel_force_rear_n", "Rear wheel force [N]"),
-    ("slip_front", "Front slip [-]"), ("slip_rear", "Rear slip [-]"),
-    ("normal_load_front_n", "Front normal load [N]"), ("normal_load_rear_n", "Rear normal load [N]"),
-    ("motor_torque_front_nm", "Front motor torque (each) [N·m]"), ("motor_torque_rear_nm", "Rear motor torque (each) [N·m]"),
-    ("motor_speed_front_rpm", "Front motor speed [rpm]"), ("motor_speed_rear_rpm", "Rear motor speed [rpm]"),
-    ("motor_loss_front_w", "Front motor loss [W]"), ("motor_loss_rear_w", "Rear motor loss [W]"),
-    ("inverter_loss_front_w", "Front inverter loss [W]"), ("inverter_loss_rear_w", "Rear inverter loss [W]"),
-    ("transmission_loss_front_w", "Front transmission loss [W]"), ("transmission_loss_rear_w", "Rear transmission loss [W]"),
-    ("slip_loss_w", "Tire slip loss [W]"),
-    ("mech_power_front_w", "Front motor shaft power [W]"), ("mech_power_rear_w", "Rear motor shaft power [W]"),
-    ("battery_current_a", "Pack current [A]"), ("battery_voltage_v", "Pack voltage [V]"), ("soc", "SoC [-]"),
-    ("cell_temp_c", "Cell temperature [°C]"), ("motor_temp_front_c", "Front motor temperature [°C]"),
-    ("motor_temp_rear_c", "Rear motor temperature [°C]"),
-    ("battery_power_w", "Pack terminal power [W]"), ("battery_loss_w", "Pack loss [W]"),
-    ("aux_power_w", "Auxiliary power incl. DCDC and chiller [W]"), ("dcdc_loss_w", "DCDC loss [W]"),
-    ("brake_power_w", "Friction brake power [W]"),
-    ("discharge_limit_w", "BMS discharge power limit [W]"), ("charge_limit_w", "BMS charge power limit [W]"),
-    ("limiter", "Acceleration limiter code"),
-]
+# (name, display label) in record order; the labels are the registry's (bevtarget.units)
+CHANNELS = [(n, units.label(n)) for n in (
+    "time_s", "speed_mps", "distance_m", "accel_mps2", "speed_ref_mps", "force_demand_n", "wheel_force_front_n",
+    "wheel_force_rear_n", "slip_front", "slip_rear", "normal_load_front_n", "normal_load_rear_n",
+    "motor_torque_front_nm", "motor_torque_rear_nm", "motor_speed_front_rpm", "motor_speed_rear_rpm",
+    "motor_loss_front_w", "motor_loss_rear_w", "inverter_loss_front_w", "inverter_loss_rear_w",
+    "transmission_loss_front_w", "transmission_loss_rear_w", "slip_loss_w", "mech_power_front_w",
+    "mech_power_rear_w", "battery_current_a", "battery_voltage_v", "soc", "cell_temp_c", "motor_temp_front_c",
+    "motor_temp_rear_c", "battery_power_w", "battery_loss_w", "aux_power_w", "dcdc_loss_w", "brake_power_w",
+    "discharge_limit_w", "charge_limit_w", "limiter",
+)]
 N_CH = len(CHANNELS)
 CH = {n: i for i, (n, _) in enumerate(CHANNELS)}
 (C_T, C_V, C_X, C_A, C_VREF, C_FDEM, C_FXF, C_FXR, C_SF, C_SR, C_FZF, C_FZR, C_TMF, C_TMR, C_WMF, C_WMR,

@@ -27,10 +27,9 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
-from bevtarget.architecture import MAIN_PARAMETERS
-from bevtarget.architecture import PARAMETER_LABELS as _ARCH_LABELS
+from bevtarget import units
 from bevtarget.errors import InputError
-from bevtarget.procedures.status import FIGURE_LABELS
+from bevtarget.units import FIGURE_LABELS, MAIN_PARAMETERS
 
 Stage = Literal["research", "validation"]
 
@@ -40,15 +39,10 @@ CODE_FIELDS: tuple[str, ...] = (
     "hvbs", "vhcl", "aero", "whl_front", "whl_rear", "trsm_front", "mtr_front", "inv_front",
     "mtr_rear", "trsm_rear", "inv_rear", "n_mtr_front", "n_mtr_rear",
 )
-CODE_LABELS: dict[str, str] = {
-    "hvbs": "HVBS code", "vhcl": "VHCL code", "aero": "AERO code", "whl_front": "Front WHL code",
-    "whl_rear": "Rear WHL code", "trsm_front": "Front TRSM code", "mtr_front": "Front MTR code",
-    "inv_front": "Front INV code", "mtr_rear": "Rear MTR code", "trsm_rear": "Rear TRSM code",
-    "inv_rear": "Rear INV code", "n_mtr_front": "# of front MTR", "n_mtr_rear": "# of rear MTR",
-}
+CODE_LABELS: dict[str, str] = {k: units.CODE_LABELS[k] for k in CODE_FIELDS}
 
 #: Architecture parameters (thesis Table 12, "Main parameters"), with display labels.
-PARAMETER_LABELS: dict[str, str] = {k: _ARCH_LABELS[k] for k in MAIN_PARAMETERS}
+PARAMETER_LABELS: dict[str, str] = {k: units.PARAMETER_LABELS[k] for k in MAIN_PARAMETERS}
 
 #: The results shown in the research table (thesis Table 12, "Performance and range results").
 RESULT_COLUMNS: tuple[str, ...] = (
@@ -63,25 +57,14 @@ INTERNAL_COLUMNS: frozenset[str] = frozenset({"reasons", "info", "status", "erro
 
 
 def label(key: str) -> str:
-    """Display label "Name [unit]" of a figure, parameter or code field (database labels otherwise)."""
-    got = FIGURE_LABELS.get(key) or PARAMETER_LABELS.get(key) or CODE_LABELS.get(key)
-    if got:
-        return got
-    try:
-        from bevtarget.database import label_for
-
-        return label_for(key)
-    except ImportError:  # pragma: no cover - the database package is part of bevtarget
-        return key
+    """Display label "Name [unit]" of a figure, parameter or code field (the registry ``bevtarget.units``)."""
+    return units.label(key)
 
 
 def unit(key: str) -> str:
-    """The unit shown in a key's label ("" when it has none)."""
-    lab = label(key)
-    if "[" in lab and lab.endswith("]"):
-        u = lab[lab.rfind("[") + 1 : -1]
-        return "" if u == "-" else u
-    return ""
+    """The unit shown in a key's label ("" when it has none or is dimensionless)."""
+    u = units.unit(key)
+    return "" if u == units.DIMENSIONLESS else u
 
 
 def known_keys(columns: Iterable[str] = ()) -> list[str]:
