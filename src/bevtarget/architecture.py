@@ -491,51 +491,88 @@ def compose_vehicle(arch: Architecture | str, catalog: Catalog | None = None,
     return v
 
 
-def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = None) -> dict[str, float | int | None]:
-    """Main parameters of an architecture (thesis Table 12 'main parameters', SI + kWh).
+def vehicle_parameters(vehicle: Vehicle) -> dict[str, float | int | None]:
+    """The main parameters of any vehicle (thesis Table 12 "main parameters", SI + kWh).
 
-    Keys: usable_energy_kwh, nominal_energy_kwh, cells_series, cells_parallel,
-    pack_nominal_voltage_v, pack_mass_kg, curb_mass_kg (and its parts), frontal_area_m2,
-    drag_coefficient, rolling_radius_front_m, rolling_radius_rear_m,
-    rolling_resistance_kg_per_t, friction_coefficient, aux_load_w, gear_ratio_front,
-    gear_ratio_rear (None without drive), peak_torque_front_nm, peak_torque_rear_nm,
-    peak_power_front_w, peak_power_rear_w, peak_power_total_w, front_torque_share,
-    cost_usd (and its parts, USD).
+    The one definition behind the database columns (``architecture_parameters``), the target
+    values of a vehicle (``bevtarget.targeting.validate.vehicle_values``) and the surrogate's
+    numeric features (``bevtarget.optimize.surrogate.vehicle_features``).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any vehicle (a file, an example, a composed architecture, an edited copy).
+
+    Returns
+    -------
+    dict
+        ``usable_energy_kwh``, ``nominal_energy_kwh`` [kWh]; ``cells_series``,
+        ``cells_parallel`` [-]; ``pack_nominal_voltage_v`` [V]; ``pack_mass_kg``,
+        ``curb_mass_kg`` [kg]; ``frontal_area_m2`` [m²]; ``drag_coefficient`` [-];
+        ``rolling_radius_front_m``, ``rolling_radius_rear_m`` [m];
+        ``rolling_resistance_kg_per_t`` [kg/t] and ``friction_coefficient`` [-] (mean of the
+        axles); ``aux_load_w`` [W] = 12 V loads + HV loads (``auxiliaries.lv_load_w +
+        auxiliaries.hv_load_w``, docs/MODEL.md); per axle ``gear_ratio_*`` [-] (None
+        without a drive), ``peak_torque_*_nm`` [N·m] and ``peak_power_*_w`` [W] of all its
+        motors (0 without a drive); ``peak_power_total_w`` [W]; ``front_torque_share`` [-].
     """
     from bevtarget.components.tire import rolling_radius_m
-    from bevtarget.sim.compile import usable_energy_wh
+    from bevtarget.sim.compile import compile_vehicle
 
-    cat = catalog or load_catalog()
-    if isinstance(arch, str):
-        arch = parse_code(arch, cat)
-    v = compose_vehicle(arch, cat)
-    pack = cat.packs[arch.hvbs]
+    cv = compile_vehicle(vehicle)  # the one home of the pack mass and the battery energies
+    pk, cell, body = vehicle.battery.pack, vehicle.battery.cell, vehicle.body
     out: dict[str, float | int | None] = {
-        "usable_energy_kwh": usable_energy_wh(v) / 1000.0,
-        "nominal_energy_kwh": pack.nominal_energy_kwh,
-        "cells_series": v.battery.pack.cells_series,
-        "cells_parallel": v.battery.pack.cells_parallel,
-        "pack_nominal_voltage_v": pack.nominal_voltage_v,
+        "usable_energy_kwh": cv.usable_energy_wh / 1000.0,
+        "nominal_energy_kwh": cv.nominal_energy_wh / 1000.0,
+        "cells_series": pk.cells_series,
+        "cells_parallel": pk.cells_parallel,
+        "pack_nominal_voltage_v": pk.cells_series * cell.nominal_voltage_v,
+        "pack_mass_kg": cv.pack_mass_kg,
+        "curb_mass_kg": body.curb_mass_kg,
+        "frontal_area_m2": body.frontal_area_m2,
+        "drag_coefficient": body.drag_coefficient,
+        "rolling_radius_front_m": rolling_radius_m(vehicle.front.tire),
+        "rolling_radius_rear_m": rolling_radius_m(vehicle.rear.tire),
+        "rolling_resistance_kg_per_t": 0.5 * (vehicle.front.tire.rolling_resistance_kg_per_t
+                                              + vehicle.rear.tire.rolling_resistance_kg_per_t),
+        "friction_coefficient": 0.5 * (vehicle.front.tire.friction_coefficient + vehicle.rear.tire.friction_coefficient),
+        "aux_load_w": aux_load_w(vehicle),
     }
-    out.update(mass_breakdown_kg(arch, cat))
-    out.update(
-        frontal_area_m2=v.body.frontal_area_m2,
-        drag_coefficient=v.body.drag_coefficient,
-        rolling_radius_front_m=rolling_radius_m(v.front.tire),
-        rolling_radius_rear_m=rolling_radius_m(v.rear.tire),
-        rolling_resistance_kg_per_t=0.5 * (v.front.tire.rolling_resistance_kg_per_t + v.rear.tire.rolling_resistance_kg_per_t),
-        friction_coefficient=0.5 * (v.front.tire.friction_coefficient + v.rear.tire.friction_coefficient),
-        aux_load_w=v.auxiliaries.lv_load_w + v.auxiliaries.hv_load_w,
-    )
     total_p = 0.0
-    for side, ax in (("front", v.front), ("rear", v.rear)):
+    for side, ax in (("front", vehicle.front), ("rear", vehicle.rear)):
         d = ax.drive
         out[f"gear_ratio_{side}"] = d.transmission.ratio if d else None
         out[f"peak_torque_{side}_nm"] = d.motor_count * d.motor.peak_torque_nm if d else 0.0
-        out[f"peak_power_{side}_w"] = d.motor_count * d.motor.peak_power_w if d else 0.0
-        total_p += out[f"peak_power_{side}_w"] or 0.0  # type: ignore[operator]
+        out[f"peak_power_{side}_w"] = p = d.motor_count * d.motor.peak_power_w if d else 0.0
+        total_p += p
     out["peak_power_total_w"] = total_p
-    out["front_torque_share"] = v.control.front_torque_share
+    out["front_torque_share"] = vehicle.control.front_torque_share
+    return out
+
+
+def aux_load_w(vehicle: Vehicle) -> float:
+    """Auxiliary load [W]: 12 V loads + HV loads, each at its own side (docs/MODEL.md, "aux_load_w")."""
+    return vehicle.auxiliaries.lv_load_w + vehicle.auxiliaries.hv_load_w
+
+
+def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = None) -> dict[str, float | int | None]:
+    """Main parameters of an architecture (thesis Table 12 'main parameters', SI + kWh).
+
+    ``vehicle_parameters`` of the composed vehicle, with the catalog's own pack figures
+    (nominal energy and voltage), the curb mass and its parts (``mass_breakdown_kg``) and
+    the cost and its parts (``cost_breakdown_usd``, USD). Keys: every key of
+    ``bevtarget.units.PARAMETER_LABELS``.
+    """
+    cat = catalog or load_catalog()
+    if isinstance(arch, str):
+        arch = parse_code(arch, cat)
+    pack = cat.packs[arch.hvbs]
+    vp = vehicle_parameters(compose_vehicle(arch, cat))
+    vp.update(nominal_energy_kwh=pack.nominal_energy_kwh, pack_nominal_voltage_v=pack.nominal_voltage_v)
+    head = ("usable_energy_kwh", "nominal_energy_kwh", "cells_series", "cells_parallel", "pack_nominal_voltage_v")
+    out: dict[str, float | int | None] = {k: vp[k] for k in head}
+    out.update(mass_breakdown_kg(arch, cat))
+    out.update({k: x for k, x in vp.items() if k not in out})
     out.update(cost_breakdown_usd(arch, cat))
     return out
 
@@ -552,7 +589,7 @@ register_resolver(_resolve)
 
 __all__ = [
     "CODE_ALIASES", "CODE_LENGTH", "FIELDS", "FIELD_LABELS", "Architecture", "SpaceRules",
-    "architecture_parameters", "architecture_problems", "check_architecture", "compose_vehicle",
+    "architecture_parameters", "architecture_problems", "aux_load_w", "check_architecture", "compose_vehicle",
     "cost_breakdown_usd", "enumerate_architectures", "format_code", "mass_breakdown_kg",
-    "motor_transmission_pairs", "parse_code",
+    "motor_transmission_pairs", "parse_code", "vehicle_parameters",
 ]

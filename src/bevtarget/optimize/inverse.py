@@ -22,7 +22,6 @@ other figures (full status before and after).
 from __future__ import annotations
 
 import math
-import re
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -41,77 +40,19 @@ from bevtarget.sensitivity.parameters import (
     get_parameter,
     not_applicable,
 )
+from bevtarget.targeting.targets import Target
+from bevtarget.targeting.targets import parse_target as _parse_target
 from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
-_TARGET_RE = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(<=|>=|==|=|<|>)\s*([-+]?[\d.]+(?:[eE][-+]?\d+)?)\s*$")
-
-
-@dataclass(frozen=True)
-class Target:
-    """``key op value``: a status figure (or a design parameter's absolute value) and a bound.
-
-    ``op`` is ``>=``, ``<=`` or ``==``; ``==`` is met within ``tolerance`` (the key's unit;
-    default 1e-4 x |value|).
-    """
-
-    key: str
-    op: str
-    value: float
-    tolerance: float | None = None
-
-    @property
-    def tol(self) -> float:
-        return self.tolerance if self.tolerance is not None else 1e-4 * max(abs(self.value), 1e-9)
-
-    @property
-    def is_parameter(self) -> bool:
-        return self.key in PARAMETERS and self.key not in FIGURE_LABELS
-
-    def margin(self, x: float | None) -> float:
-        """≥ 0 when met; in the key's unit. NaN (not reached) counts as not met."""
-        if x is None or not math.isfinite(x):
-            return -math.inf
-        if self.op == ">=":
-            return x - self.value
-        if self.op == "<=":
-            return self.value - x
-        return self.tol - abs(x - self.value)
-
-    def constraint_margins(self, x: float | None) -> list[float]:
-        """Smooth margins for an optimizer (``==`` as two one-sided bounds)."""
-        if self.op != "==":
-            return [self.margin(x)]
-        if x is None or not math.isfinite(x):
-            return [-math.inf, -math.inf]
-        return [x - self.value + self.tol, self.value + self.tol - x]
-
-    def scale(self) -> float:
-        return max(abs(self.value), 1e-9)
-
-    def __str__(self) -> str:
-        return f"{self.key} {self.op} {self.value:g}"
-
 
 def parse_target(text: str | Target) -> Target:
-    """``"wltc_range_km>=526"`` -> Target; figure keys and parameter names/aliases are accepted."""
-    if isinstance(text, Target):
-        return text
-    m = _TARGET_RE.match(text)
-    if not m:
-        raise InputError([f"target '{text}': write KEY>=VALUE, KEY<=VALUE or KEY==VALUE, e.g. wltc_range_km>=526"])
-    key, op, val = m.group(1), m.group(2), float(m.group(3))
-    op = {"<": "<=", ">": ">=", "=": "=="}.get(op, op)
-    if key not in FIGURE_LABELS:
-        try:
-            key = get_parameter(key).name
-        except InputError:
-            import difflib
+    """``"wltc_range_km>=526"`` -> Target: a status figure or a design parameter (name or alias).
 
-            close = difflib.get_close_matches(key, list(FIGURE_LABELS) + list(PARAMETERS), n=1)
-            raise InputError([f"target '{text}': '{key}' is neither a status figure nor a design parameter"
-                              + (f"; did you mean '{close[0]}'?" if close else "")]) from None
-    return Target(key, op, val)
+    The one parser (``bevtarget.targeting.targets.parse_target``), limited to the keys a
+    solve can evaluate; ``key=min:max`` is read too.
+    """
+    return _parse_target(text, keys=[*FIGURE_LABELS, *PARAMETERS])
 
 
 @dataclass(frozen=True)
@@ -189,7 +130,7 @@ class _Evaluator:
 
     def margins(self, x: Sequence[float]) -> np.ndarray:
         vals, _ = self(x)
-        return np.array([t.margin(vals[t.key]) for t in self.targets])
+        return np.array([t.solver_margin(vals[t.key]) for t in self.targets])
 
     def constraint_margins(self, x: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
         """(smooth margins, their scales) for the optimizer."""
@@ -442,7 +383,7 @@ def solve(vehicle: Vehicle | str, targets: Sequence[str | Target], free: Sequenc
     for t in tlist:
         trows.append({"target": str(t), "key": t.key, "label": figure_label(t.key) if not t.is_parameter
                       else get_parameter(t.key).label, "baseline": base_vals[t.key], "achieved": vals[t.key],
-                      "met": bool(t.margin(vals[t.key]) >= -1e-12), "margin": t.margin(vals[t.key])})
+                      "met": bool(t.solver_margin(vals[t.key]) >= -1e-12), "margin": t.solver_margin(vals[t.key])})
     tdf = pd.DataFrame(trows)
     feasible = bool(tdf["met"].all())
     if not feasible and ok:

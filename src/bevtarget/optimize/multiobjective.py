@@ -361,7 +361,7 @@ def pareto_front(vehicle: Vehicle | str, params: Sequence[str] | Mapping[str, tu
                     F[i, j] = o.sign * v if np.isfinite(v) else 1e12
                 feasible = err is None
                 for j, t in enumerate(tgts):
-                    m = t.margin(vals.get(t.key))
+                    m = t.solver_margin(vals.get(t.key))
                     row[f"margin: {t}"] = m
                     G[i, j] = -m / t.scale() if math.isfinite(m) else 1e3
                     feasible = feasible and m >= 0

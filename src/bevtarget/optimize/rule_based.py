@@ -87,7 +87,9 @@ def thesis_example_vehicle() -> Vehicle:
     ov: dict[str, Any] = {
         "name": "thesis Table 25 example (SUV 5222211011021, 105 kWh)",
         "body.drag_coefficient": t["drag_coefficient"], "body.frontal_area_m2": t["frontal_area_m2"],
-        "body.curb_mass_kg": t["curb_mass_kg"], "auxiliaries.lv_load_w": t["aux_load_w"],
+        "body.curb_mass_kg": t["curb_mass_kg"],
+        # aux_load_w = 12 V + HV loads (the database column): Table 25's 300 W is all on the 12 V side
+        "auxiliaries.lv_load_w": t["aux_load_w"], "auxiliaries.hv_load_w": 0.0,
         "battery.pack.cells_parallel": n_par,
     }
     for side in ("front", "rear"):

@@ -72,37 +72,12 @@ DERIVED: dict[str, str] = {"wltc_range_km": "wltc_consumption_battery_wh_per_km"
 
 
 def vehicle_features(vehicle: Vehicle) -> dict[str, float]:
-    """The numeric features of a vehicle (same definitions as ``architecture_parameters``)."""
-    from bevtarget.components.tire import rolling_radius_m
-    from bevtarget.sensitivity.parameters import pack_mass_kg
-    from bevtarget.sim.compile import usable_energy_wh
+    """The numeric features of a vehicle: ``bevtarget.architecture.vehicle_parameters`` as floats
+    (NaN for the gear ratio of an axle without a drive), the definitions of the database columns."""
+    from bevtarget.architecture import vehicle_parameters
 
-    pk, cell = vehicle.battery.pack, vehicle.battery.cell
-    out: dict[str, float] = {
-        "usable_energy_kwh": usable_energy_wh(vehicle) / 1000.0,
-        "nominal_energy_kwh": pk.cells_series * pk.cells_parallel * cell.capacity_ah * cell.nominal_voltage_v / 1000.0,
-        "cells_series": float(pk.cells_series), "cells_parallel": float(pk.cells_parallel),
-        "pack_nominal_voltage_v": pk.cells_series * cell.nominal_voltage_v,
-        "pack_mass_kg": pack_mass_kg(vehicle), "curb_mass_kg": vehicle.body.curb_mass_kg,
-        "frontal_area_m2": vehicle.body.frontal_area_m2, "drag_coefficient": vehicle.body.drag_coefficient,
-        "rolling_radius_front_m": rolling_radius_m(vehicle.front.tire),
-        "rolling_radius_rear_m": rolling_radius_m(vehicle.rear.tire),
-        "rolling_resistance_kg_per_t": 0.5 * (vehicle.front.tire.rolling_resistance_kg_per_t
-                                              + vehicle.rear.tire.rolling_resistance_kg_per_t),
-        "friction_coefficient": 0.5 * (vehicle.front.tire.friction_coefficient
-                                       + vehicle.rear.tire.friction_coefficient),
-        "aux_load_w": vehicle.auxiliaries.lv_load_w + vehicle.auxiliaries.hv_load_w,
-        "front_torque_share": vehicle.control.front_torque_share,
-    }
-    total = 0.0
-    for side, ax in (("front", vehicle.front), ("rear", vehicle.rear)):
-        d = ax.drive
-        out[f"gear_ratio_{side}"] = d.transmission.ratio if d else np.nan
-        out[f"peak_torque_{side}_nm"] = d.motor_count * d.motor.peak_torque_nm if d else 0.0
-        out[f"peak_power_{side}_w"] = d.motor_count * d.motor.peak_power_w if d else 0.0
-        total += out[f"peak_power_{side}_w"]
-    out["peak_power_total_w"] = total
-    return out
+    vp = vehicle_parameters(vehicle)
+    return {k: np.nan if vp[k] is None else float(vp[k]) for k in NUMERIC_FEATURES}  # type: ignore[arg-type]
 
 
 def _metrics(y: np.ndarray, p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> dict[str, float]:

@@ -34,6 +34,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from bevtarget import units
 from bevtarget.errors import InputError
 from bevtarget.vehicle.load import with_overrides
 from bevtarget.vehicle.schema import Vehicle
@@ -60,6 +61,9 @@ class Parameter:
         The fields are integers (cells): the new value is rounded.
     couples_mass : bool
         With ``coupled=True`` the change of pack mass is added to the curb mass.
+    total : bool
+        The parameter's value is the sum of its fields, not the first one (``aux_load_w`` =
+        12 V + HV loads, the database column of that name); all are scaled together.
     aliases : tuple of str
         Other names accepted on input (short forms used in the thesis).
     description : str
@@ -75,6 +79,7 @@ class Parameter:
     range_pct: tuple[float, float]
     integer: bool = False
     couples_mass: bool = False
+    total: bool = False
     aliases: tuple[str, ...] = ()
     description: str = ""
     source: str = ""
@@ -126,8 +131,11 @@ PARAMETERS: dict[str, Parameter] = {
         Parameter("cell_capacity_ah", "Cell capacity [A·h]", ("battery.cell.capacity_ah",), (-5, -3, -2, 2, 3, 5),
                   (-5, 5), aliases=("capacity", "battery_capacity"),
                   description="cell capacity at equal cell mass (denser cell); pack energy follows", source=_EST),
-        Parameter("aux_load_w", "Auxiliary load (12 V) [W]", ("auxiliaries.lv_load_w",), (-30, -20, -10, 10, 20, 30),
-                  (-30, 30), aliases=("aux", "auxiliary", "auxiliary_load", "aux_consumption"), source=_EST),
+        Parameter("aux_load_w", units.label("aux_load_w"), ("auxiliaries.lv_load_w", "auxiliaries.hv_load_w"),
+                  (-30, -20, -10, 10, 20, 30), (-30, 30), total=True,
+                  aliases=("aux", "auxiliary", "auxiliary_load", "aux_consumption"),
+                  description="12 V and HV auxiliary loads scaled together (aux_load_w = lv + hv, as the "
+                              "database column and the targets)", source=_EST),
     )
 }
 
@@ -194,17 +202,19 @@ def not_applicable(p: Parameter, vehicle: Vehicle) -> str | None:
         if vehicle.control.torque_split != "fixed":
             return (f"{p.name} does not apply to '{vehicle.name}': control.torque_split is "
                     f"'{vehicle.control.torque_split}', the share is only used by the 'fixed' split")
-    base = get_field(vehicle, fields[0])
-    if float(base) == 0.0:
-        return f"{p.name} does not apply to '{vehicle.name}': {fields[0]} is 0, a relative change has no effect"
+    if all(float(get_field(vehicle, f)) == 0.0 for f in (fields if p.total else fields[:1])):
+        return (f"{p.name} does not apply to '{vehicle.name}': {' + '.join(fields) if p.total else fields[0]} "
+                "is 0, a relative change has no effect")
     return None
 
 
 def base_value(p: Parameter, vehicle: Vehicle) -> float:
-    """The parameter's value on ``vehicle`` (its first present field) in the label's unit."""
+    """The parameter's value on ``vehicle`` (its first present field, or their sum for a ``total``)."""
     fields = present_fields(p, vehicle)
     if not fields:
         raise InputError([not_applicable(p, vehicle) or p.name])
+    if p.total:
+        return float(sum(float(get_field(vehicle, f)) for f in fields))
     return float(get_field(vehicle, fields[0]))
 
 
@@ -298,7 +308,10 @@ def apply_changes(vehicle: Vehicle, changes: Mapping[str, float], *, coupled: bo
             else:
                 overrides[f] = float(b) * (1.0 + rel)
         first_new = float(overrides[fields[0]])
-        applied[p.name] = first_new / first_base - 1.0
+        if p.total:
+            applied[p.name] = sum(float(overrides[f]) for f in fields) / base_value(p, vehicle) - 1.0
+        else:
+            applied[p.name] = first_new / first_base - 1.0
         if p.integer and abs(applied[p.name] - rel) > 1e-12:
             notes.append(f"{p.name}: {rel * 100:+.2f} % requested, {applied[p.name] * 100:+.2f} % applied "
                          f"({int(first_base)} -> {int(first_new)}, whole cells)")

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -96,12 +97,75 @@ class Target:
     stage : {"research", "validation"}
         ``research`` targets filter the architecture database; ``validation`` targets are
         only checked when the chosen vehicle is simulated. Both are checked at validation.
+    tolerance : float, optional
+        For the solvers (``bevtarget.optimize``): how far an equality target
+        (``min_value == max_value``, ``key==value``) may be missed and still count as met,
+        in the key's unit (default 1e-4 x |value|); 0 for a one-sided or range target.
+
+    :func:`parse_target` reads either syntax in use: ``key=min:max`` (either side may be
+    empty; the targets CLI) and ``key>=value``, ``key<=value``, ``key==value`` (optimize).
     """
 
     key: str
     min_value: float | None = None
     max_value: float | None = None
     stage: Stage = "research"
+    tolerance: float | None = None
+
+    # -- the solver view: ``key op value`` -----------------------------------------
+    @property
+    def op(self) -> str:
+        """``">="`` (min only), ``"<="`` (max only), ``"=="`` (min == max) or ``"range"``."""
+        if self.min_value is not None and self.max_value is not None:
+            return "==" if self.min_value == self.max_value else "range"
+        return ">=" if self.min_value is not None else "<="
+
+    @property
+    def value(self) -> float:
+        """The bound of a one-sided or equality target (the middle of a range)."""
+        lo, hi = self.min_value, self.max_value
+        if lo is not None and hi is not None:
+            return 0.5 * (lo + hi)
+        return float(lo if lo is not None else hi)  # type: ignore[arg-type]
+
+    @property
+    def tol(self) -> float:
+        """Equality tolerance in the key's unit (see ``tolerance``)."""
+        if self.tolerance is not None:
+            return self.tolerance
+        return 1e-4 * max(abs(self.value), 1e-9) if self.op == "==" else 0.0
+
+    @property
+    def is_parameter(self) -> bool:
+        """The key is a design parameter read off the vehicle (``bevtarget.sensitivity``), not a figure."""
+        from bevtarget.sensitivity.parameters import PARAMETERS
+
+        return self.key in PARAMETERS and self.key not in FIGURE_LABELS
+
+    def constraint_margins(self, x: float | None) -> list[float]:
+        """One margin per bound for an optimizer (>= 0 met; ``tol`` added); -inf when not reached."""
+        n = (self.min_value is not None) + (self.max_value is not None)
+        if x is None or not math.isfinite(x):
+            return [-math.inf] * n
+        out = []
+        if self.min_value is not None:
+            out.append(x - self.min_value + self.tol)
+        if self.max_value is not None:
+            out.append(self.max_value + self.tol - x)
+        return out
+
+    def solver_margin(self, x: float | None) -> float:
+        """The smallest of :meth:`constraint_margins` (>= 0 met, -inf when not reached)."""
+        return min(self.constraint_margins(x))
+
+    def scale(self) -> float:
+        """Typical size of the bounds (normalises margins of different units)."""
+        return max([abs(b) for b in (self.min_value, self.max_value) if b is not None] + [1e-9])
+
+    def __str__(self) -> str:
+        if self.op == "range":
+            return f"{self.key} = {self.min_value:g}:{self.max_value:g}"
+        return f"{self.key} {self.op} {self.value:g}"
 
     @property
     def label(self) -> str:
@@ -511,19 +575,75 @@ def find_architectures(db: pd.DataFrame, targets: Targets = DEFAULT_TARGETS,
                           [("" if a else "-") + k for k, a in sort_spec])
 
 
-def parse_target_option(text: str) -> tuple[str, float | None, float | None]:
-    """Parse a CLI target ``key=min:max`` (either side may be empty), ``key<=max`` or ``key>=min``."""
-    s = text.strip().replace(" ", "")
-    for op in ("<=", ">=", "<", ">"):
-        if op in s and "=" not in s.replace(op, ""):
-            key, val = s.split(op, 1)
-            v = _bound(val, f"target '{text}'", "bound")
-            return (key, None, v) if "<" in op else (key, v, None)
-    if "=" not in s:
-        raise InputError([f"target '{text}': write key=min:max (e.g. t_0_100kmh_s=:3.5, wltc_range_km=500:)"])
-    key, rng = s.split("=", 1)
-    if ":" not in rng:
-        raise InputError([f"target '{text}': write key=min:max with a ':' (e.g. curb_mass_kg=2300:2400)"])
-    lo_s, hi_s = rng.split(":", 1)
+_TARGET_RE = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(<=|>=|==|<|>|=)\s*(.*?)\s*$")
+
+
+def _syntax_error(text: str) -> InputError:
+    return InputError([f"target '{text}': write key=min:max (either side may be empty) or KEY>=VALUE, "
+                       "KEY<=VALUE, KEY==VALUE, e.g. wltc_range_km=500: or t_0_100kmh_s<=3.5"])
+
+
+def _split_target(text: str) -> tuple[str, float | None, float | None]:
+    """``key=min:max``, ``key>=v``, ``key<=v``, ``key==v`` (``=``, ``<``, ``>`` alike) -> (key, min, max)."""
+    m = _TARGET_RE.match(str(text))
+    if not m:
+        raise _syntax_error(text)
+    key, op, rest = m.groups()
     where = f"target '{text}'"
-    return key, _bound(lo_s, where, "min"), _bound(hi_s, where, "max")
+    if op == "=" and ":" in rest:
+        lo_s, hi_s = rest.split(":", 1)
+        lo, hi = _bound(lo_s, where, "min"), _bound(hi_s, where, "max")
+        if lo is None and hi is None:
+            raise InputError([f"{where}: give a min, a max or both (key=min:max)"])
+        return key, lo, hi
+    if not rest:
+        raise _syntax_error(text)
+    v = _bound(rest, where, "the bound")
+    if op in (">=", ">"):
+        return key, v, None
+    if op in ("<=", "<"):
+        return key, None, v
+    return key, v, v
+
+
+def parse_target_option(text: str) -> tuple[str, float | None, float | None]:
+    """Parse a CLI target (see :func:`parse_target`) into (key, min, max) without checking the key."""
+    return _split_target(text)
+
+
+def parse_target(text: str | Target, keys: Iterable[str] | None = None, stage: Stage = "research") -> Target:
+    """The one target parser: ``key=min:max`` or ``key>=value`` / ``key<=value`` / ``key==value``.
+
+    Parameters
+    ----------
+    text : str or Target
+        E.g. ``"wltc_range_km=500:"``, ``"t_0_100kmh_s<=3.5"``, ``"Cx<=0.314"``; a Target is
+        returned as it is.
+    keys : iterable of str, optional
+        The keys allowed (default: every figure, architecture parameter and design
+        parameter). Design-parameter aliases (``Cx``) are read as their parameter name.
+    stage : {"research", "validation"}
+        Stage of the new target.
+
+    Raises
+    ------
+    InputError
+        A malformed text, a bound that is not a finite number, or an unknown key (with the
+        closest valid names).
+    """
+    if isinstance(text, Target):
+        return text
+    key, lo, hi = _split_target(text)
+    valid = list(keys) if keys is not None else known_keys()
+    if key not in valid:
+        from bevtarget.sensitivity.parameters import PARAMETERS, get_parameter
+
+        try:
+            name = get_parameter(key).name
+        except InputError:
+            name = None
+        if name is None or name not in (valid if keys is not None else [*valid, *PARAMETERS]):
+            raise InputError([f"target '{text}': '{key}' is neither a status figure nor a parameter"
+                              f"{_did_you_mean(key, valid)}"])
+        key = name
+    return Target(key, lo, hi, stage)

@@ -90,34 +90,12 @@ class ValidationResult:
                 "out_dir": None if self.out_dir is None else str(self.out_dir)}
 
 
-def vehicle_values(vehicle: Vehicle) -> dict[str, float]:
-    """The architecture-parameter keys of a vehicle (SI, same names as the database columns)."""
-    from bevtarget.components.tire import rolling_radius_m
+def vehicle_values(vehicle: Vehicle) -> dict[str, float | int | None]:
+    """The architecture-parameter keys of a vehicle (SI, same names and definitions as the database
+    columns: ``bevtarget.architecture.vehicle_parameters``; None where an axle has no drive)."""
+    from bevtarget.architecture import vehicle_parameters
 
-    out: dict[str, float] = {
-        "curb_mass_kg": vehicle.body.curb_mass_kg,
-        "frontal_area_m2": vehicle.body.frontal_area_m2,
-        "drag_coefficient": vehicle.body.drag_coefficient,
-        "rolling_radius_front_m": rolling_radius_m(vehicle.front.tire),
-        "rolling_radius_rear_m": rolling_radius_m(vehicle.rear.tire),
-        "rolling_resistance_kg_per_t": 0.5 * (vehicle.front.tire.rolling_resistance_kg_per_t
-                                              + vehicle.rear.tire.rolling_resistance_kg_per_t),
-        "friction_coefficient": 0.5 * (vehicle.front.tire.friction_coefficient + vehicle.rear.tire.friction_coefficient),
-        "aux_load_w": vehicle.auxiliaries.lv_load_w + vehicle.auxiliaries.hv_load_w,
-        "cells_series": float(vehicle.battery.pack.cells_series),
-        "cells_parallel": float(vehicle.battery.pack.cells_parallel),
-        "front_torque_share": vehicle.control.front_torque_share,
-    }
-    total = 0.0
-    for side, ax in (("front", vehicle.front), ("rear", vehicle.rear)):
-        d = ax.drive
-        if d is not None:
-            out[f"gear_ratio_{side}"] = d.transmission.ratio
-            out[f"peak_torque_{side}_nm"] = d.motor_count * d.motor.peak_torque_nm
-            out[f"peak_power_{side}_w"] = d.motor_count * d.motor.peak_power_w
-            total += d.motor_count * d.motor.peak_power_w
-    out["peak_power_total_w"] = total
-    return out
+    return vehicle_parameters(vehicle)
 
 
 def check_targets(targets: Targets, values: dict[str, float | None],
