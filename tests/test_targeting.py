@@ -272,3 +272,45 @@ def test_priorities_need_the_columns_and_a_known_method():
         apply_priorities(_grid().drop(columns=["cost_usd"]), Priorities())
     with pytest.raises(InputError, match="'equal' or 'tertile'"):
         apply_priorities(_grid(), Priorities(), method="kmeans")  # type: ignore[arg-type]
+
+
+def test_one_target_class_and_one_parser_for_both_syntaxes():
+    from bevtarget.optimize import inverse
+    from bevtarget.targeting.targets import Target as T
+    from bevtarget.targeting.targets import parse_target
+
+    assert inverse.Target is T  # the optimizer has no class of its own
+    a = parse_target("wltc_range_km=500:")
+    b = parse_target("wltc_range_km>=500")
+    assert a == b == T("wltc_range_km", 500.0, None)
+    assert (b.op, b.value, str(b)) == (">=", 500.0, "wltc_range_km >= 500")
+    r = parse_target("curb_mass_kg=2300:2400", stage="validation")
+    assert (r.min_value, r.max_value, r.op, r.stage) == (2300.0, 2400.0, "range", "validation")
+    assert r.constraint_margins(2310.0) == pytest.approx([10.0, 90.0])
+    e = parse_target("drag_coefficient==0.25")
+    assert (e.min_value, e.max_value, e.op) == (0.25, 0.25, "==")
+    assert e.solver_margin(0.25) == pytest.approx(e.tol) and e.tol == pytest.approx(0.25e-4)
+    assert parse_target("Cx<=0.314").key == "drag_coefficient"  # a design-parameter alias
+    assert parse_target("t_0_100kmh_s<3.5") == T("t_0_100kmh_s", None, 3.5)
+    assert T("t_0_100kmh_s", None, 3.5).solver_margin(None) == -math.inf
+    # the optimizer's parser is the same one, limited to what a solve can evaluate
+    assert inverse.parse_target("wltc_range_km >= 526") == T("wltc_range_km", 526.0, None)
+    with pytest.raises(InputError, match="neither a status figure nor a parameter"):
+        inverse.parse_target("pack_nominal_voltage_v>=400")
+
+
+@pytest.mark.parametrize(("text", "msg"), [
+    ("range is 500", "key=min:max .*KEY>=VALUE"),
+    ("curb_mass_kg 2300", "key=min:max"),
+    ("curb_mass_kg>=", "key=min:max"),
+    ("curb_mass_kg=:", "give a min, a max or both"),
+    ("curb_mass_kg=abc:", "min must be a number"),
+    ("curb_mass_kg>=inf", "finite number"),
+    ("wltc_range>=500", "did you mean 'wltc_range_km'"),
+])
+def test_target_parser_errors_are_one_clear_line(text, msg):
+    from bevtarget.targeting.targets import parse_target
+
+    with pytest.raises(InputError, match=msg) as exc:
+        parse_target(text)
+    assert len(exc.value.problems) == 1 and text in exc.value.problems[0]

@@ -102,7 +102,8 @@ def test_every_architecture_parameter_has_a_label_with_a_unit():
 
 
 def _schema_leaves() -> list[tuple[str, str]]:
-    from bevtarget.io.vehicle_folder import _is_map, _leaf_kind, _model_of
+    from bevtarget.components.map_types import Map1D, Map2D
+    from bevtarget.schema_info import leaf_kind, model_of
     from bevtarget.vehicle.schema import Vehicle
 
     out: list[tuple[str, str]] = []
@@ -110,11 +111,11 @@ def _schema_leaves() -> list[tuple[str, str]]:
     def walk(model, path):
         for n, f in model.model_fields.items():
             p = f"{path}.{n}" if path else n
-            sub = _model_of(f.annotation)
-            if sub is not None and not _is_map(f.annotation):
+            sub = model_of(f.annotation)
+            if sub is not None and not issubclass(sub, Map1D | Map2D):
                 walk(sub, p)
             elif sub is None:
-                out.append((p, _leaf_kind(f.annotation)[0]))
+                out.append((p, leaf_kind(f.annotation)[0]))
 
     walk(Vehicle, "")
     return out

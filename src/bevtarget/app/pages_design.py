@@ -75,31 +75,21 @@ def _get(obj: Any, path: str) -> Any:
 
 def schema_bounds(path: str) -> tuple[float | None, float | None, str]:
     """(lower, upper, text) of a Vehicle field from its schema (``gt``/``ge``/``lt``/``le``)."""
-    from pydantic import BaseModel
-
+    from bevtarget import schema_info
     from bevtarget.vehicle.schema import Vehicle
 
-    model: Any = Vehicle
-    parts = path.split(".")
-    for part in parts[:-1]:
-        ann = model.model_fields[part].annotation
-        nxt = None
-        for cand in getattr(ann, "__args__", (ann,)):
-            if isinstance(cand, type) and issubclass(cand, BaseModel):
-                nxt = cand
-        model = nxt
-    f = model.model_fields[parts[-1]]
+    f = schema_info.field_info(Vehicle, path)
+    assert f is not None, path
     lo = hi = None
     txt = []
-    for m in f.metadata:
-        for attr, sym in (("gt", ">"), ("ge", "≥"), ("lt", "<"), ("le", "≤")):
-            v = getattr(m, attr, None)
-            if v is not None:
-                txt.append(f"{sym} {v:g}")
-                if attr in ("gt", "ge"):
-                    lo = float(v)
-                else:
-                    hi = float(v)
+    syms = {"gt": ">", "ge": "≥", "lt": "<", "le": "≤"}
+    for attr, v in schema_info.constraints(f).items():
+        if attr in syms:
+            txt.append(f"{syms[attr]} {v:g}")
+            if attr in ("gt", "ge"):
+                lo = float(v)
+            else:
+                hi = float(v)
     return lo, hi, ("allowed " + " and ".join(txt)) if txt else ""
 
 

@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 import bevtarget
+from bevtarget.io.jsonsafe import json_safe as _jsonable  # the one JSON-safe converter
 from bevtarget.procedures.status import PROCEDURES, run_status
 
 _CATALOG: Any = None
@@ -39,14 +40,6 @@ def _catalog() -> Any:
 def default_settings() -> dict[str, Any]:
     """The procedure settings of a build as plain JSON data: {procedure: {field: value}}."""
     return {name: _jsonable(dataclasses.asdict(mod.Settings())) for name, mod in PROCEDURES.items()}
-
-
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_jsonable(v) for v in o]
-    return o
 
 
 def _tuples(o: Any) -> Any:

@@ -54,8 +54,6 @@ import math
 import os
 import shutil
 import tempfile
-import types
-import typing
 import zipfile
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -68,7 +66,7 @@ from openpyxl.utils import get_column_letter
 from openpyxl.utils.exceptions import InvalidFileException
 from pydantic import BaseModel, ValidationError
 
-from bevtarget import units
+from bevtarget import schema_info, units
 from bevtarget.components import maps as gen
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
@@ -145,11 +143,8 @@ def unit_of(name: str) -> str:
 
 
 # --------------------------------------------------------------------------- schema walk
-def _model_of(annotation: Any) -> type[BaseModel] | None:
-    for cand in typing.get_args(annotation) or (annotation,):
-        if isinstance(cand, type) and issubclass(cand, BaseModel):
-            return cand
-    return None
+_model_of = schema_info.model_of
+_leaf_kind = schema_info.leaf_kind
 
 
 def _is_map(annotation: Any) -> bool:
@@ -158,29 +153,9 @@ def _is_map(annotation: Any) -> bool:
 
 
 def _model_at(path: str) -> type[BaseModel]:
-    cur: type[BaseModel] = Vehicle
-    for part in path.split("."):
-        nxt = _model_of(cur.model_fields[part].annotation)
-        assert nxt is not None, path
-        cur = nxt
+    cur = schema_info.model_at(Vehicle, path)
+    assert cur is not None, path
     return cur
-
-
-def _leaf_kind(annotation: Any) -> tuple[str, tuple[Any, ...]]:
-    """("float" | "int" | "bool" | "str" | "literal", literal choices); Optional stripped."""
-    args = typing.get_args(annotation)
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
-        inner = [a for a in args if a is not type(None)]
-        annotation = inner[0] if len(inner) == 1 else annotation
-    if typing.get_origin(annotation) is typing.Literal:
-        return "literal", typing.get_args(annotation)
-    if annotation is bool:
-        return "bool", ()
-    if annotation is int:
-        return "int", ()
-    if annotation is float:
-        return "float", ()
-    return "str", ()
 
 
 def range_text(model: type[BaseModel], name: str) -> str:
@@ -192,15 +167,12 @@ def range_text(model: type[BaseModel], name: str) -> str:
     if kind == "bool":
         return "TRUE | FALSE"
     parts = []
-    for m in f.metadata:
-        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            v = getattr(m, attr, None)
-            if v is not None:
-                parts.append(f"{sym} {_g(v)}")
-        for attr, sym in (("min_length", "at least"), ("max_length", "at most")):
-            v = getattr(m, attr, None)
-            if v is not None and kind == "str":
-                parts.append(f"{sym} {v} character" + ("s" if v != 1 else ""))
+    syms = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    for attr, v in schema_info.constraints(f).items():
+        if attr in syms:
+            parts.append(f"{syms[attr]} {_g(v)}")
+        elif kind == "str":
+            parts.append(f"{'at least' if attr == 'min_length' else 'at most'} {v} character" + ("s" if v != 1 else ""))
     txt = " and ".join(parts)
     if kind == "int":
         txt = ("whole number " + txt).strip()

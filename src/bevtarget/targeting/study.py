@@ -24,7 +24,6 @@ outside its studies folder. An existing study is replaced only with ``force=True
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import shutil
@@ -40,6 +39,7 @@ import pandas as pd
 
 import bevtarget
 from bevtarget.errors import InputError
+from bevtarget.io.jsonsafe import json_safe
 from bevtarget.targeting.priorities import DIMENSIONS, Priorities, PriorityResult, apply_priorities
 from bevtarget.targeting.targets import (
     CODE_FIELDS,
@@ -127,20 +127,6 @@ def _atomic_write(path: Path, write: Any) -> None:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
-
-
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, Path):
-        return str(o)
-    if hasattr(o, "item") and callable(o.item):
-        return _jsonable(o.item())
-    return o
 
 
 # --------------------------------------------------------------------------- the study
@@ -269,7 +255,7 @@ class Study:
             raise InputError([f"{twin}: missing entry {exc}"]) from None
 
     def to_json_dict(self) -> dict[str, Any]:
-        return _jsonable({
+        return json_safe({
             "format": FORMAT_NAME, "version": FORMAT_VERSION, "name": self.name,
             "bevtarget_version": bevtarget.__version__, "model_version": bevtarget.MODEL_VERSION,
             "created_utc": self.created_utc, "updated_utc": self.updated_utc,
@@ -296,7 +282,7 @@ class Study:
         key = str(name).strip()
         if not key or len(key) > 31 or key.lower() in fixed or any(c in key for c in "[]:*?/\\"):
             raise InputError([f"result name {name!r}: 1-31 characters, none of []:*?/\\, not one of {sorted(fixed)}"])
-        recs = _records(rows) if isinstance(rows, pd.DataFrame) else [_jsonable(dict(r)) for r in rows]
+        recs = _records(rows) if isinstance(rows, pd.DataFrame) else [json_safe(dict(r)) for r in rows]
         cols = list(dict.fromkeys(k for r in recs for k in r))
         self.results[key] = {"time": _now(), "summary": list(summary or []), "columns": cols, "rows": recs}
         self.add_log(key, (summary or [f"{len(recs)} rows recorded"])[0])
@@ -365,7 +351,7 @@ def research(study: Study, db: pd.DataFrame, targets: Targets | None = None,
 
 
 def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
-    return [_jsonable(r) for r in df.to_dict(orient="records")]
+    return [json_safe(r) for r in df.to_dict(orient="records")]
 
 
 def prioritize(study: Study, db: pd.DataFrame, priorities: Priorities, method: str = "equal",

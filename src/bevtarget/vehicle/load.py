@@ -19,6 +19,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import schema_info
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
 from bevtarget.vehicle.schema import Vehicle
@@ -46,31 +47,15 @@ def example_path(name: str) -> Path:
 
 def _field_model(model: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel] | None:
     """The pydantic model that owns the last element of ``loc``."""
-    cur: Any = model
-    for part in loc[:-1]:
-        if isinstance(part, int):
-            continue
-        if not (isinstance(cur, type) and issubclass(cur, BaseModel)) or part not in cur.model_fields:
-            return None
-        ann = cur.model_fields[part].annotation
-        nxt = None
-        for cand in getattr(ann, "__args__", (ann,)):
-            if isinstance(cand, type) and issubclass(cand, BaseModel):
-                nxt = cand
-        cur = nxt
-    return cur if isinstance(cur, type) and issubclass(cur, BaseModel) else None
+    return schema_info.owner_model(model, loc)
 
 
 def _range_text(model: type[BaseModel] | None, name: str) -> str:
     if model is None or name not in model.model_fields:
         return ""
     f = model.model_fields[name]
-    parts = []
-    for m in f.metadata:
-        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            v = getattr(m, attr, None)
-            if v is not None:
-                parts.append(f"{sym} {v}")
+    syms = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    parts = [f"{syms[a]} {v}" for a, v in schema_info.constraints(f).items() if a in syms]
     ann = getattr(f.annotation, "__name__", str(f.annotation))
     txt = f"type {ann}"
     if parts:
