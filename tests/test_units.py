@@ -101,6 +101,16 @@ def test_every_architecture_parameter_has_a_label_with_a_unit():
         assert _has_unit(units.label(k, thesis=True)), k
 
 
+def test_every_design_parameter_is_labelled_by_the_registry():
+    from bevtarget.optimize.multiobjective import _label as objective_label
+    from bevtarget.sensitivity.parameters import PARAMETERS
+
+    for name, p in PARAMETERS.items():
+        assert p.label == units.label(name), name
+        assert _has_unit(p.label) and p.unit == units.unit(name), name
+    assert objective_label("cost_usd") == units.label("cost_usd") == "Cost of the main components [USD]"
+
+
 def _schema_leaves() -> list[tuple[str, str]]:
     from bevtarget.components.map_types import Map1D, Map2D
     from bevtarget.schema_info import leaf_kind, model_of
@@ -133,7 +143,8 @@ def test_every_vehicle_schema_field_has_a_label_with_a_unit():
 
 def test_one_label_per_key_across_the_tables():
     tables = {"figures": units.FIGURE_LABELS, "parameters": units.PARAMETER_LABELS, "codes": units.CODE_LABELS,
-              "notes": units.NOTE_LABELS, "channels": units.CHANNEL_LABELS, "fields": units.FIELD_LABELS}
+              "notes": units.NOTE_LABELS, "channels": units.CHANNEL_LABELS, "fields": units.FIELD_LABELS,
+              "design": units.DESIGN_LABELS}
     seen: dict[str, tuple[str, str]] = {}
     for tname, t in tables.items():
         for k, v in t.items():

@@ -265,8 +265,14 @@ FIELD_LABELS: dict[str, str] = {
     "auxiliaries.lv_load_w": "Auxiliary load, 12 V side (behind the DCDC) [W]",
 }
 
+#: Design parameters of the sensitivity analysis and the solvers (``bevtarget.sensitivity.parameters``)
+#: whose label is neither an architecture parameter's nor derivable from the name.
+DESIGN_LABELS: dict[str, str] = {
+    "inverter_efficiency": "Inverter peak efficiency [-]",
+}
+
 #: Every explicit label, by key (one label per key: tests/test_units.py checks the tables agree).
-LABELS: dict[str, str] = {**CHANNEL_LABELS, **FIELD_LABELS, **CODE_LABELS, **NOTE_LABELS,
+LABELS: dict[str, str] = {**CHANNEL_LABELS, **FIELD_LABELS, **DESIGN_LABELS, **CODE_LABELS, **NOTE_LABELS,
                           **PARAMETER_LABELS, **FIGURE_LABELS}
 
 
@@ -326,7 +332,7 @@ def unit(key: str) -> str:
 
 
 __all__ = [
-    "CHANNEL_LABELS", "CODE_FIELD_LABELS", "CODE_LABELS", "DIMENSIONLESS", "FIELD_LABELS", "FIGURE_LABELS",
+    "CHANNEL_LABELS", "CODE_FIELD_LABELS", "CODE_LABELS", "DESIGN_LABELS", "DIMENSIONLESS", "FIELD_LABELS", "FIGURE_LABELS",
     "LABELS", "MAIN_PARAMETERS", "NOTE_LABELS", "PARAMETER_LABELS", "SUFFIXES", "THESIS_LABELS",
     "derived_label", "label", "suffix_of", "unit", "unit_of_label",
 ]

@@ -28,11 +28,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from bevtarget import units
 from bevtarget.errors import InputError
 from bevtarget.io.plots import save_figure
 from bevtarget.optimize.inverse import Target, parse_target
 from bevtarget.procedures.status import FIGURE_LABELS
-from bevtarget.sensitivity.evaluate import Progress, figure_label, procedures_for, run_jobs
+from bevtarget.sensitivity.evaluate import Progress, procedures_for, run_jobs
 from bevtarget.sensitivity.parameters import (
     apply_changes,
     base_value,
@@ -195,7 +196,7 @@ class ParetoResult:
 
 
 def _label(key: str) -> str:
-    return "Cost of the main components [USD]" if key == COST else figure_label(key)
+    return units.label(key)
 
 
 def pareto_front(vehicle: Vehicle | str, params: Sequence[str] | Mapping[str, tuple[float, float]] | None,

@@ -86,7 +86,7 @@ class Parameter:
 
     @property
     def unit(self) -> str:
-        return self.label[self.label.rfind("[") + 1 : -1] if "[" in self.label else ""
+        return units.unit_of_label(self.label)
 
 
 _ISSUE = "bevtarget issue 'sensitivity' (defaults of the univariate analysis)"
@@ -95,40 +95,40 @@ _EST = "engineering estimate: range of a design iteration, keeps every value ins
 PARAMETERS: dict[str, Parameter] = {
     p.name: p
     for p in (
-        Parameter("frontal_area_m2", "Frontal area S [m²]", ("body.frontal_area_m2",), (-5, -3, -2, 2, 3, 5), (-5, 5),
+        Parameter("frontal_area_m2", units.label("frontal_area_m2"), ("body.frontal_area_m2",), (-5, -3, -2, 2, 3, 5), (-5, 5),
                   aliases=("s", "area", "frontal_area", "front_surface"), source=_ISSUE),
-        Parameter("drag_coefficient", "Drag coefficient Cx [-]", ("body.drag_coefficient",), (-5, -3, -2, 2, 3, 5),
+        Parameter("drag_coefficient", units.label("drag_coefficient"), ("body.drag_coefficient",), (-5, -3, -2, 2, 3, 5),
                   (-5, 5), aliases=("cx", "cd"), source=_ISSUE),
-        Parameter("curb_mass_kg", "Curb mass [kg]", ("body.curb_mass_kg",), (-5, -3, -2, 2, 3, 5), (-5, 5),
+        Parameter("curb_mass_kg", units.label("curb_mass_kg"), ("body.curb_mass_kg",), (-5, -3, -2, 2, 3, 5), (-5, 5),
                   aliases=("mass", "vehicle_mass", "curb_mass"), source=_ISSUE),
-        Parameter("rolling_resistance_kg_per_t", "Tire rolling resistance [kg/t]",
+        Parameter("rolling_resistance_kg_per_t", units.label("rolling_resistance_kg_per_t"),
                   ("front.tire.rolling_resistance_kg_per_t", "rear.tire.rolling_resistance_kg_per_t"),
                   (-10, -7, -3, 3, 7, 10), (-10, 10), aliases=("rolling", "rolling_resistance", "rr", "f0"),
                   source=_ISSUE),
-        Parameter("front_torque_share", "Torque distribution (front share) [-]", ("control.front_torque_share",),
+        Parameter("front_torque_share", units.label("front_torque_share"), ("control.front_torque_share",),
                   (-10, -7, -3, 3, 7, 10), (-10, 10), aliases=("torque_distribution", "torque_split", "split"),
                   description="share of the wheel-force demand sent to the front axle (fixed split, AWD only)",
                   source=_ISSUE),
-        Parameter("gear_ratio_front", "Front gear ratio [-]", ("front.drive.transmission.ratio",),
+        Parameter("gear_ratio_front", units.label("gear_ratio_front"), ("front.drive.transmission.ratio",),
                   (-5, -2.5, 2.5, 5, 7.5, 10), (-5, 10), aliases=("gear_front", "front_gear"), source=_ISSUE),
-        Parameter("gear_ratio_rear", "Rear gear ratio [-]", ("rear.drive.transmission.ratio",),
+        Parameter("gear_ratio_rear", units.label("gear_ratio_rear"), ("rear.drive.transmission.ratio",),
                   (-5, -2.5, 2.5, 5, 7.5, 10), (-5, 10), aliases=("gear_rear", "rear_gear"), source=_ISSUE),
-        Parameter("cells_series", "Cells in series [-]", ("battery.pack.cells_series",), (-2, -1, 1, 2), (-2, 2),
+        Parameter("cells_series", units.label("cells_series"), ("battery.pack.cells_series",), (-2, -1, 1, 2), (-2, 2),
                   integer=True, couples_mass=True, aliases=("series", "n_series"),
                   description="more cells in series: higher voltage and energy, heavier pack", source=_ISSUE),
-        Parameter("cells_parallel", "Cells in parallel [-]", ("battery.pack.cells_parallel",),
+        Parameter("cells_parallel", units.label("cells_parallel"), ("battery.pack.cells_parallel",),
                   (-15, -10, -5, 5, 10, 15), (-15, 15), integer=True, couples_mass=True,
                   aliases=("parallel", "n_parallel"),
                   description="more cells in parallel: more capacity and current, heavier pack", source=_ISSUE),
-        Parameter("friction_coefficient", "Tire friction coefficient μ [-]",
+        Parameter("friction_coefficient", units.label("friction_coefficient"),
                   ("front.tire.friction_coefficient", "rear.tire.friction_coefficient"), (-5, -3, -2, 2, 3, 5),
                   (-5, 5), aliases=("mu", "friction", "tire_friction"), source=_EST),
-        Parameter("inverter_efficiency", "Inverter peak efficiency [-]",
+        Parameter("inverter_efficiency", units.label("inverter_efficiency"),
                   ("front.drive.inverter.peak_efficiency", "rear.drive.inverter.peak_efficiency"),
                   (-1.5, -1, -0.5, 0.5, 1, 1.5), (-1.5, 1.5), aliases=("inverter", "eta_inverter"),
                   description="rated-point efficiency the loss map is generated from (an explicit efficiency_map "
                               "is scaled instead, capped at 0.998)", source=_EST),
-        Parameter("cell_capacity_ah", "Cell capacity [A·h]", ("battery.cell.capacity_ah",), (-5, -3, -2, 2, 3, 5),
+        Parameter("cell_capacity_ah", units.label("cell_capacity_ah"), ("battery.cell.capacity_ah",), (-5, -3, -2, 2, 3, 5),
                   (-5, 5), aliases=("capacity", "battery_capacity"),
                   description="cell capacity at equal cell mass (denser cell); pack energy follows", source=_EST),
         Parameter("aux_load_w", units.label("aux_load_w"), ("auxiliaries.lv_load_w", "auxiliaries.hv_load_w"),
