@@ -122,22 +122,24 @@ def test_cycle_finder_finds_a_cycle() -> None:
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
-# (importing layer, what it may import from bevtarget): everything else is forbidden
+# The foundation: modules that import nothing of bevtarget but each other (the errors, the
+# units/labels registry, the schema-introspection helper); every layer may import them.
+FOUNDATION = ("bevtarget.errors", "bevtarget.units", "bevtarget.schema_info")
+
+# (importing layer, what it may import from bevtarget besides the foundation): everything else is forbidden
 ALLOWED: dict[str, tuple[str, ...]] = {
-    "bevtarget.errors": (),
-    "bevtarget.components": ("bevtarget.components", "bevtarget.errors", "bevtarget.sim.layout"),
-    "bevtarget.vehicle": ("bevtarget.vehicle", "bevtarget.components", "bevtarget.errors"),
-    "bevtarget.catalog": ("bevtarget.catalog", "bevtarget.vehicle.schema", "bevtarget.components",
-                          "bevtarget.errors"),
-    "bevtarget.architecture": ("bevtarget.catalog", "bevtarget.vehicle", "bevtarget.components",
-                               "bevtarget.errors"),
-    "bevtarget.io.vehicle_folder": ("bevtarget.vehicle.schema", "bevtarget.components", "bevtarget.errors"),
+    **{m: () for m in FOUNDATION},
+    "bevtarget.components": ("bevtarget.components", "bevtarget.sim.layout"),
+    "bevtarget.vehicle": ("bevtarget.vehicle", "bevtarget.components"),
+    "bevtarget.catalog": ("bevtarget.catalog", "bevtarget.vehicle.schema", "bevtarget.components"),
+    "bevtarget.architecture": ("bevtarget.catalog", "bevtarget.vehicle", "bevtarget.components"),
+    "bevtarget.io.vehicle_folder": ("bevtarget.vehicle.schema", "bevtarget.components"),
 }
 
 
 @pytest.mark.parametrize("layer", sorted(ALLOWED))
 def test_layer_imports_only_below(layer: str) -> None:
-    bad = [(m, t) for m, t in _edges_from(layer) if not any(_in(t, a) for a in ALLOWED[layer])]
+    bad = [(m, t) for m, t in _edges_from(layer) if not any(_in(t, a) for a in ALLOWED[layer] + FOUNDATION)]
     assert bad == [], f"{layer} may import only {ALLOWED[layer]}"
 
 

@@ -66,6 +66,12 @@ def battery_pack_mass_kg(battery: BatterySpec) -> float:
     return pack_mass_kg(pack.cells_series * pack.cells_parallel, battery.cell.mass_kg, pack.overhead_mass_fraction)
 
 
+def nominal_energy_wh(battery: BatterySpec) -> float:
+    """Nominal pack energy [Wh] = N_cells x cell capacity [Ah] x cell nominal voltage [V]."""
+    pack, cell = battery.pack, battery.cell
+    return pack.cells_series * pack.cells_parallel * cell.capacity_ah * cell.nominal_voltage_v
+
+
 def usable_energy_wh(battery: BatterySpec) -> float:
     """Usable battery energy [Wh]: UBE = N_cells C ∫_{soc_min}^{soc_max} OCV(s) ds.
 

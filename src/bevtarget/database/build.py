@@ -37,9 +37,10 @@ from rich.console import Console
 
 import bevtarget
 from bevtarget.database import store
-from bevtarget.database.job import _jsonable, default_settings, simulate_architecture
+from bevtarget.database.job import default_settings, simulate_architecture
 from bevtarget.database.query import has_rows
 from bevtarget.errors import InputError
+from bevtarget.io.jsonsafe import json_safe
 from bevtarget.parallel import default_workers, map_unordered
 from bevtarget.procedures.status import DEFAULT_TESTS, FIGURE_LABELS, PROCEDURES, figure_keys
 
@@ -87,9 +88,9 @@ def _rules_json(rules: Any) -> Any:
 
         rules = SpaceRules()
     if dataclasses.is_dataclass(rules) and not isinstance(rules, type):
-        return _jsonable(dataclasses.asdict(rules))
+        return json_safe(dataclasses.asdict(rules))
     if hasattr(rules, "model_dump"):
-        return _jsonable(rules.model_dump(mode="json"))
+        return json_safe(rules.model_dump(mode="json"))
     return repr(rules)
 
 
@@ -111,7 +112,7 @@ def build_settings(rules: Any = None, settings: dict[str, Any] | None = None,
         if unknown:
             raise InputError(f"settings.{name}: unknown field(s) {', '.join(unknown)}; "
                              f"available: {', '.join(procs[name])}")
-        procs[name].update(_jsonable(over))
+        procs[name].update(json_safe(over))
     names = list(DEFAULT_TESTS) if tests is None else list(tests)
     bad = [n for n in names if n not in PROCEDURES]
     if bad:

@@ -54,8 +54,6 @@ import math
 import os
 import shutil
 import tempfile
-import types
-import typing
 import zipfile
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -68,6 +66,7 @@ from openpyxl.utils import get_column_letter
 from openpyxl.utils.exceptions import InvalidFileException
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import schema_info, units
 from bevtarget.components import maps as gen
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
@@ -137,28 +136,14 @@ MAP_SHEETS: dict[str, str] = {
     "dc_power_curve": "dc_power_curve",
 }
 
-_UNITS = (
-    ("_kg_per_m3", "kg/m³"), ("_kg_per_t", "kg/t"), ("_j_per_kgk", "J/(kg·K)"), ("_j_per_k", "J/K"),
-    ("_k_per_w", "K/W"), ("_kgm2", "kg·m²"), ("_m2", "m²"), ("_mps", "m/s"), ("_kmh", "km/h"), ("_rpm", "rpm"),
-    ("_nm", "N·m"), ("_kg", "kg"), ("_w", "W"), ("_m", "m"), ("_c", "°C"), ("_s", "s"), ("_ah", "Ah"),
-    ("_a", "A"), ("_v", "V"), ("_ohm", "Ω"), ("_pct", "%"),
-)
-
-
 def unit_of(name: str) -> str:
-    """Display unit of a field from its suffix ("-" for dimensionless numbers, "" for text)."""
-    for suf, u in _UNITS:
-        if name.endswith(suf):
-            return u
-    return ""
+    """Display unit of a numeric field from its name ("-" dimensionless; the registry ``bevtarget.units``)."""
+    return units.unit(name)
 
 
 # --------------------------------------------------------------------------- schema walk
-def _model_of(annotation: Any) -> type[BaseModel] | None:
-    for cand in typing.get_args(annotation) or (annotation,):
-        if isinstance(cand, type) and issubclass(cand, BaseModel):
-            return cand
-    return None
+_model_of = schema_info.model_of
+_leaf_kind = schema_info.leaf_kind
 
 
 def _is_map(annotation: Any) -> bool:
@@ -167,29 +152,9 @@ def _is_map(annotation: Any) -> bool:
 
 
 def _model_at(path: str) -> type[BaseModel]:
-    cur: type[BaseModel] = Vehicle
-    for part in path.split("."):
-        nxt = _model_of(cur.model_fields[part].annotation)
-        assert nxt is not None, path
-        cur = nxt
+    cur = schema_info.model_at(Vehicle, path)
+    assert cur is not None, path
     return cur
-
-
-def _leaf_kind(annotation: Any) -> tuple[str, tuple[Any, ...]]:
-    """("float" | "int" | "bool" | "str" | "literal", literal choices); Optional stripped."""
-    args = typing.get_args(annotation)
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
-        inner = [a for a in args if a is not type(None)]
-        annotation = inner[0] if len(inner) == 1 else annotation
-    if typing.get_origin(annotation) is typing.Literal:
-        return "literal", typing.get_args(annotation)
-    if annotation is bool:
-        return "bool", ()
-    if annotation is int:
-        return "int", ()
-    if annotation is float:
-        return "float", ()
-    return "str", ()
 
 
 def range_text(model: type[BaseModel], name: str) -> str:
@@ -201,15 +166,12 @@ def range_text(model: type[BaseModel], name: str) -> str:
     if kind == "bool":
         return "TRUE | FALSE"
     parts = []
-    for m in f.metadata:
-        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            v = getattr(m, attr, None)
-            if v is not None:
-                parts.append(f"{sym} {_g(v)}")
-        for attr, sym in (("min_length", "at least"), ("max_length", "at most")):
-            v = getattr(m, attr, None)
-            if v is not None and kind == "str":
-                parts.append(f"{sym} {v} character" + ("s" if v != 1 else ""))
+    syms = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    for attr, v in schema_info.constraints(f).items():
+        if attr in syms:
+            parts.append(f"{syms[attr]} {_g(v)}")
+        elif kind == "str":
+            parts.append(f"{'at least' if attr == 'min_length' else 'at most'} {v} character" + ("s" if v != 1 else ""))
     txt = " and ".join(parts)
     if kind == "int":
         txt = ("whole number " + txt).strip()
@@ -345,7 +307,7 @@ def _param_sheet(book: _Book, rows: list[_Row], sources: dict[str, str], title: 
             ws.cell(row=r, column=1, value=row.path)
             book.put(ws, r, 2, row.value)
             kind, _ = _leaf_kind(f.annotation)
-            ws.cell(row=r, column=3, value=unit_of(row.name) or ("-" if kind in ("float", "int") else ""))
+            ws.cell(row=r, column=3, value=unit_of(row.name) if kind in ("float", "int") else "")
             ws.cell(row=r, column=4, value=range_text(row.model, row.name))
             if src:
                 ws.cell(row=r, column=5, value=src)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bevtarget.components.battery import pack_mass_kg, usable_energy_wh
+from bevtarget.components.battery import nominal_energy_wh, pack_mass_kg, usable_energy_wh
 from bevtarget.components.maps import (
     RPM_TO_RAD_S,
     cell_ocv_map,
@@ -203,7 +203,7 @@ def compile_vehicle(v: Vehicle) -> CompiledVehicle:
     )
     return CompiledVehicle(
         vehicle=v, p=p, maps=maps, usable_energy_wh=usable_energy_wh(v.battery), pack_mass_kg=pack_mass,
-        nominal_energy_wh=n_cells * cell.capacity_ah * cell.nominal_voltage_v,
+        nominal_energy_wh=nominal_energy_wh(v.battery),
     )
 
 
