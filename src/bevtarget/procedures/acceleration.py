@@ -58,5 +58,5 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
         figures["quarter_mile_s"] = tq
         figures["quarter_mile_excl_rollout_s"] = tq - t_roll if t_roll is not None else None
         figures["quarter_mile_exit_speed_kmh"] = float(np.interp(tq, t, v) * 3.6)
-    figures["max_acceleration_mps2"] = float(tr["accel_mps2"][:-1].max())
+    figures["max_acceleration_mps2"] = float(tr.steps("accel_mps2").max())
     return Result("acceleration", figures, reasons, traces={"wot": tr}, audits={"wot": r.audit()})

@@ -27,7 +27,7 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     r = run_cycle(cv, constant_speed(v, settings.duration_s), dt_s=settings.dt_s, name=f"constant {settings.speed_kmh:g} km/h")
     figures: dict = {}
     reasons: dict = {}
-    err = abs(r.trace["speed_mps"][:-1] - v).max() * 3.6
+    err = abs(r.trace.steps("speed_mps") - v).max() * 3.6
     if err > 2.0:
         not_reached(figures, reasons, f"{tag}_consumption_wh_per_km", f"cannot hold {settings.speed_kmh:g} km/h (short by {err:.1f} km/h)")
         not_reached(figures, reasons, f"{tag}_range_km", figures and reasons[f"{tag}_consumption_wh_per_km"])

@@ -31,12 +31,12 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     r = run_wot(cv, stop_speed_mps=1e9, stop_distance_m=1e9, dt_s=settings.dt_s, max_time_s=settings.duration_s,
                 soc_start=settings.soc_start, cell_temp_c=settings.temp_c, name="peak power 35 °C", p=p)
     tr = r.trace
-    t = tr["time_s"][:-1]
+    t = tr.steps("time_s")
     figures = {
-        "peak_battery_power_3s_kw": moving_average_max(t, tr["battery_power_w"][:-1], settings.window_s) / 1000.0,
-        "peak_battery_current_3s_a": moving_average_max(t, tr["battery_current_a"][:-1], settings.window_s),
-        "min_pack_voltage_v": float(tr["battery_voltage_v"][:-1].min()),
+        "peak_battery_power_3s_kw": moving_average_max(t, tr.steps("battery_power_w"), settings.window_s) / 1000.0,
+        "peak_battery_current_3s_a": moving_average_max(t, tr.steps("battery_current_a"), settings.window_s),
+        "min_pack_voltage_v": float(tr.steps("battery_voltage_v").min()),
         "peak_mech_power_3s_kw": moving_average_max(
-            t, tr["mech_power_front_w"][:-1] + tr["mech_power_rear_w"][:-1], settings.window_s) / 1000.0,
+            t, tr.steps("mech_power_front_w") + tr.steps("mech_power_rear_w"), settings.window_s) / 1000.0,
     }
     return Result("power_limits", figures, traces={"peak_power": tr}, audits={"peak_power": r.audit()})

@@ -40,7 +40,7 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     wheel_pos = r.energy_wh("wheel_positive")
     inv_pos = r.energy_wh("inverter_in_positive")
     tqf, tqr = r.energy_wh("torque_time_front"), r.energy_wh("torque_time_rear")
-    speed_err = np.abs(tr["speed_mps"][:-1] - tr["speed_ref_mps"][:-1]).max() * 3.6
+    speed_err = np.abs(tr.steps("speed_mps") - tr.steps("speed_ref_mps")).max() * 3.6
     figures = {
         "wltc_consumption_battery_wh_per_km": cons,
         "wltc_consumption_grid_wh_per_km": cons / eta_ac,
@@ -52,8 +52,8 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
         "wltc_regen_recovered_wh_per_km": -r.energy_wh("wheel_negative") / dist_km,
     }
     # consumption per phase from the chemical power trace
-    t = tr["time_s"][:-1]
-    p_chem = tr["battery_power_w"][:-1] + tr["battery_loss_w"][:-1]
+    t = tr.steps("time_s")
+    p_chem = tr.steps("battery_power_w") + tr.steps("battery_loss_w")
     x = tr["distance_m"]
     for phase, (a, b) in WLTC_PHASES_S.items():
         m = (t >= a) & (t < b)

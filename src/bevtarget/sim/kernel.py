@@ -18,6 +18,7 @@ audit closes exactly: ½ m_eq (v'² - v²) = m_eq a v̄ dt.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -172,13 +173,20 @@ def normal_loads(p, grade, accel, drag):
     return fzf, fzr
 
 
+Capability = namedtuple("Capability", [
+    "force_max_front_n", "force_max_rear_n",  # largest drive force per axle (motor and traction limits)
+    "limiter_front", "limiter_rear",  # what sets it: 1 traction, 2 motor torque/power (layout.LIMITERS)
+    "discharge_limit_w", "charge_limit_w",  # BMS pack power limits at the terminals
+    "normal_load_front_n", "normal_load_rear_n",  # axle loads with longitudinal load transfer
+    "regen_force_max_front_n", "regen_force_max_rear_n",  # largest regenerative force per axle
+    "ocv_v", "r0_ohm", "r1_ohm", "tau1_s", "r2_ohm", "tau2_s",  # the cell's state (cell level)
+])
+"""What :func:`capability` returns: one named record (numba compiles namedtuples natively)."""
+
+
 @njit(cache=True, fastmath=True)
 def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pulse_used, pulse_chg, clamp):
-    """Everything the VCU needs to settle a request at speed v.
-
-    Returns (F max front, F max rear, limiter codes front/rear, P discharge max, P charge max,
-    Fz front, Fz rear, regen F max front, regen F max rear, and the cell's OCV, R0, R1, tau1, R2, tau2).
-    """
+    """Everything the VCU needs to settle a request at speed v: a :data:`Capability` record."""
     drag, roll, fgrade = road_loads(p, v, grade)
     fzf, fzr = normal_loads(p, grade, accel, drag)
     ocv, r0, r1, tau1, r2, tau2 = cell_state(maps, soc, t_cell, clamp)
@@ -190,13 +198,16 @@ def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pul
     # traction: mu Fz, times the force ratio at the traction-control slip target (1 without TC)
     tf = p[AX_F + A_MU] * fzf * p[AX_F + A_TCR] if p[AX_F + A_DRIVE] > 0.5 else 0.0
     tr = p[AX_R + A_MU] * fzr * p[AX_R + A_TCR] if p[AX_R + A_DRIVE] > 0.5 else 0.0
-    limf = 1 if tf < mf else 2
+    limf = 1 if tf < mf else 2  # (numba: no inline conditionals inside a keyword call)
     limr = 1 if tr < mr else 2
-    ff = min(mf, tf)
-    fr = min(mr, tr)
     rgf = min(max_wheel_force(p, AX_F, v, t_mot_f, True), p[AX_F + A_MU] * fzf)
     rgr = min(max_wheel_force(p, AX_R, v, t_mot_r, True), p[AX_R + A_MU] * fzr)
-    return ff, fr, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr, ocv, r0, r1, tau1, r2, tau2
+    return Capability(
+        force_max_front_n=min(mf, tf), force_max_rear_n=min(mr, tr), limiter_front=limf, limiter_rear=limr,
+        discharge_limit_w=p_dis, charge_limit_w=p_chg, normal_load_front_n=fzf, normal_load_rear_n=fzr,
+        regen_force_max_front_n=rgf, regen_force_max_rear_n=rgr,
+        ocv_v=ocv, r0_ohm=r0, r1_ohm=r1, tau1_s=tau1, r2_ohm=r2, tau2_s=tau2,
+    )
 
 
 @njit(cache=True, fastmath=True)
@@ -233,9 +244,15 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
              stop_speed, stop_dist, record_every):
     """Run one driving procedure. Returns (trace, energy [J], counters, steps done).
 
-    mode MODE_TRACE follows ref_speed(ref_time) with grade ref_grade; MODE_WOT drives at full
-    demand from v0 until speed >= stop_speed and distance >= stop_dist, or until the
-    acceleration stays below 0.005 m/s² (limit reached), or n_steps.
+    Called from ``sim/run.py`` by keyword. mode MODE_TRACE follows ref_speed [m/s] over
+    ref_time [s] with grade ref_grade (tan theta, per point); MODE_WOT drives at full demand
+    from v0 [m/s] on the grade ref_grade[0] until speed >= stop_speed [m/s] and distance >=
+    stop_dist [m], or until the acceleration stays below 0.005 m/s² (limit reached), or
+    n_steps steps of dt [s]. Start state: soc0 (absolute), t_cell0 and t_mot0 [°C].
+
+    trace: (samples, layout.N_CH), one row per ``record_every`` steps, then ONE final row with
+    the state after the last step (``run.Trace`` keeps the two apart: ``steps``/``final``);
+    energy: layout.ENERGY_NAMES [J]; counters: layout.COUNTERS.
     """
     n_rec = n_steps // record_every + 2
     tr = np.empty((n_rec, N_CH))
@@ -278,9 +295,15 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             vref_now = 1e9
             vref_next = 1e9
         drag, roll, fgrade = road_loads(p, v, grade)
-        (ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr,
-         ocv, r0, r1, tau1, r2, tau2) = capability(p, maps, v, grade, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr,
-                                                  pulse_used, pulse_chg, clamp)
+        cap = capability(p, maps, v, grade, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr, pulse_used, pulse_chg, clamp)
+        ff_max = cap.force_max_front_n
+        fr_max = cap.force_max_rear_n
+        p_dis = cap.discharge_limit_w
+        p_chg = cap.charge_limit_w
+        fzf = cap.normal_load_front_n
+        fzr = cap.normal_load_rear_n
+        ocv = cap.ocv_v
+        r0 = cap.r0_ohm
         p_aux, dcdc_loss, p_chil, q_cool = aux_power(p, t_cell)
         # ---- driver
         if mode == MODE_TRACE:
@@ -296,7 +319,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
         if f_dem >= 0.0:
             ff, fr = split_drive(p, f_dem, ff_max, fr_max)
             if ff + fr < f_dem * (1 - 1e-9):
-                limiter = 1 if (limf == 1 or limr == 1) else 2
+                limiter = 1 if (cap.limiter_front == 1 or cap.limiter_rear == 1) else 2
             p_avail = p_dis - p_aux
             if p_avail < 0:
                 p_avail = 0.0
@@ -338,7 +361,8 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             if mode == MODE_WOT and limiter == 5:
                 limiter = 0
         else:
-            rf, rr, f_brk = blend_brakes(p, -f_dem, v, rgf, rgr, p_chg, p_aux)
+            rf, rr, f_brk = blend_brakes(p, -f_dem, v, cap.regen_force_max_front_n, cap.regen_force_max_rear_n,
+                                         p_chg, p_aux)
             ff = -rf
             fr = -rr
             # battery must accept the regen (charge limit); secant-free check: shrink if needed
@@ -397,8 +421,8 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             cnt[K_VLIM] += 1
         p_chem = ocv * i_cell * ncell
         p_bl = p_chem - v_cell * i_cell * ncell
-        v1 = rc_update(v1, r1, tau1, i_cell, dt)
-        v2 = rc_update(v2, r2, tau2, i_cell, dt)
+        v1 = rc_update(v1, cap.r1_ohm, cap.tau1_s, i_cell, dt)
+        v2 = rc_update(v2, cap.r2_ohm, cap.tau2_s, i_cell, dt)
         soc -= i_cell * dt / (3600.0 * p[CAP_AH])
         if i_cell >= 0.0:
             pulse_used = pulse_update(pulse_used, i_cell, p[I_DIS_C], p[PULSE_S], dt)
@@ -438,12 +462,48 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             en[E_TQR] += fr * p[AX_R + A_R] * dt
         # ---- record
         if k % record_every == 0:
-            vref_rec = vref_now if mode == MODE_TRACE else 0.0
-            fdem_rec = f_dem if f_dem < 1e11 else -1.0
-            _record(tr, rec, t, v, x, acc, vref_rec, fdem_rec,
-                    ff, fr, sf, sr, fzf, fzr, tmf, tmr, wmf, wmr, lmf, lmr, lif, lir, ltf, ltr, lslip, pmf, pmr,
-                    i_cell * p[NP], v_cell * p[NS], soc_k, tc_k, tmf_k, tmr_k, p_term, p_bl, p_aux, dcdc_loss,
-                    f_brk * vm, p_dis, p_chg, limiter)
+            # one row per recorded step, every channel written by its name (layout.CHANNELS); states
+            # are those at the start of the step, powers and forces the step's
+            row = tr[rec]
+            row[C_T] = t
+            row[C_V] = v
+            row[C_X] = x
+            row[C_A] = acc
+            row[C_VREF] = vref_now if mode == MODE_TRACE else 0.0
+            row[C_FDEM] = f_dem if f_dem < 1e11 else -1.0
+            row[C_FXF] = ff
+            row[C_FXR] = fr
+            row[C_SF] = sf
+            row[C_SR] = sr
+            row[C_FZF] = fzf
+            row[C_FZR] = fzr
+            row[C_TMF] = tmf
+            row[C_TMR] = tmr
+            row[C_WMF] = wmf * TO_RPM
+            row[C_WMR] = wmr * TO_RPM
+            row[C_LMF] = lmf
+            row[C_LMR] = lmr
+            row[C_LIF] = lif
+            row[C_LIR] = lir
+            row[C_LTF] = ltf
+            row[C_LTR] = ltr
+            row[C_LSLIP] = lslip
+            row[C_PMF] = pmf
+            row[C_PMR] = pmr
+            row[C_I] = i_cell * p[NP]
+            row[C_VB] = v_cell * p[NS]
+            row[C_SOC] = soc_k
+            row[C_TC] = tc_k
+            row[C_TMOTF] = tmf_k
+            row[C_TMOTR] = tmr_k
+            row[C_PB] = p_term
+            row[C_PBL] = p_bl
+            row[C_PAUX] = p_aux
+            row[C_DCDC] = dcdc_loss
+            row[C_PBRK] = f_brk * vm
+            row[C_PDMAX] = p_dis
+            row[C_PCMAX] = p_chg
+            row[C_LIM] = limiter
             rec += 1
         x += vm * dt
         v = vn
@@ -487,62 +547,21 @@ def _motor_temp(p, a, temp, loss_axle, dt):
 
 
 @njit(cache=True, fastmath=True)
-def _record(tr, i, t, v, x, a, vref, fdem, ff, fr, sf, sr, fzf, fzr, tmf, tmr, wmf, wmr, lmf, lmr, lif, lir,
-            ltf, ltr, lslip, pmf, pmr, ib, vb, soc, tc, tmotf, tmotr, pb, pbl, paux, dcdc, pbrk, pdmax, pcmax, lim):
-    tr[i, C_T] = t
-    tr[i, C_V] = v
-    tr[i, C_X] = x
-    tr[i, C_A] = a
-    tr[i, C_VREF] = vref
-    tr[i, C_FDEM] = fdem
-    tr[i, C_FXF] = ff
-    tr[i, C_FXR] = fr
-    tr[i, C_SF] = sf
-    tr[i, C_SR] = sr
-    tr[i, C_FZF] = fzf
-    tr[i, C_FZR] = fzr
-    tr[i, C_TMF] = tmf
-    tr[i, C_TMR] = tmr
-    tr[i, C_WMF] = wmf * TO_RPM
-    tr[i, C_WMR] = wmr * TO_RPM
-    tr[i, C_LMF] = lmf
-    tr[i, C_LMR] = lmr
-    tr[i, C_LIF] = lif
-    tr[i, C_LIR] = lir
-    tr[i, C_LTF] = ltf
-    tr[i, C_LTR] = ltr
-    tr[i, C_LSLIP] = lslip
-    tr[i, C_PMF] = pmf
-    tr[i, C_PMR] = pmr
-    tr[i, C_I] = ib
-    tr[i, C_VB] = vb
-    tr[i, C_SOC] = soc
-    tr[i, C_TC] = tc
-    tr[i, C_TMOTF] = tmotf
-    tr[i, C_TMOTR] = tmotr
-    tr[i, C_PB] = pb
-    tr[i, C_PBL] = pbl
-    tr[i, C_PAUX] = paux
-    tr[i, C_DCDC] = dcdc
-    tr[i, C_PBRK] = pbrk
-    tr[i, C_PDMAX] = pdmax
-    tr[i, C_PCMAX] = pcmax
-    tr[i, C_LIM] = lim
-
-
-@njit(cache=True, fastmath=True)
 def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
     """Steady-state capability: the largest net tractive force at speed v (battery-power
     limited, acceleration zero) and its limiter code. Used by top speed and gradeability."""
     clamp = np.zeros(1, np.int64)
-    ff_max, fr_max, limf, limr, p_dis, p_chg, fzf, fzr, rgf, rgr, _, _, _, _, _, _ = capability(
-        p, maps, v, grade, 0.0, soc, t_cell, 0.0, t_mot, t_mot, 0.0, 0.0, clamp)
+    cap = capability(p, maps, v, grade, 0.0, soc, t_cell, 0.0, t_mot, t_mot, 0.0, 0.0, clamp)
+    ff_max = cap.force_max_front_n
+    fr_max = cap.force_max_rear_n
+    fzf = cap.normal_load_front_n
+    fzr = cap.normal_load_rear_n
     p_aux, _, _, _ = aux_power(p, t_cell)
     ff, fr = split_drive(p, ff_max + fr_max, ff_max, fr_max)
-    lim = 1 if (limf == 1 or limr == 1) else 2
+    lim = 1 if (cap.limiter_front == 1 or cap.limiter_rear == 1) else 2
     if ff_max + fr_max <= 0:
         lim = 4
-    p_avail = max(p_dis - p_aux, 0.0)
+    p_avail = max(cap.discharge_limit_w - p_aux, 0.0)
     pdc = axle_dc_power(p, maps, ff, fr, v, fzf, fzr, clamp)
     if pdc > p_avail and ff + fr > 0:
         lo = 0.0

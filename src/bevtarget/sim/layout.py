@@ -1,9 +1,29 @@
 """Index layout of the flat parameter vector, the trace channels and the energy audit.
 
-Numba treats these module-level ints as compile-time constants. Names carry units.
+Each block is ONE list of names (names carry units): the parameter vector (``_P``, then
+``_AXLE`` once per axle), the trace channels (``CHANNELS``), the energy audit
+(``ENERGY_NAMES``) and the kernel's counters (``COUNTERS``). Every index constant the
+kernels use is looked up from its block by name (``MASS_TEST = _PI["mass_test_kg"]``), so
+inserting, removing or reordering a name moves every constant with its name and cannot
+shift the meaning of another; an unknown or repeated name fails at import.
+``tests/test_layout.py`` checks that every name has exactly one constant and that each
+constant equals the position of its name.
+
+Numba treats these module-level ints as compile-time constants (they are plain ``int``
+globals when a kernel compiles). Note: numba's on-disk cache of a kernel is keyed on its
+own source file, so after a change to this file clear the ``__pycache__`` of the modules
+that use it (or touch them) before timing or testing.
 """
 
 from __future__ import annotations
+
+
+def _positions(names: list[str]) -> dict[str, int]:
+    """Position of every name in one block; a repeated name is an error."""
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise ValueError(f"repeated layout name(s): {repeated}")
+    return {n: i for i, n in enumerate(names)}
 
 # ----------------------------------------------------------------- parameter vector
 _P = [
@@ -29,20 +49,81 @@ PARAM_NAMES: list[str] = list(_P)
 for _ax in ("f", "r"):
     PARAM_NAMES += [f"{n}_{_ax}" for n in _AXLE]
 N_PARAMS = len(PARAM_NAMES)
-IDX = {n: i for i, n in enumerate(PARAM_NAMES)}
+IDX = _positions(PARAM_NAMES)
 N_AXLE_PARAMS = len(_AXLE)
 AXLE_BASE = (len(_P), len(_P) + N_AXLE_PARAMS)
 
-(MASS_TEST, MASS_EQ, CDA, RHO, ROLL, CGH, WB, WF, T_AMB,
- NS, NP, CAP_AH, V_MIN, V_MAX, I_DIS_C, I_DIS_P, I_CHG_C, I_CHG_P, PULSE_S, SOC_MIN, SOC_MAX, PACK_C, PACK_RTH,
- T_DERATE, T_MAXC, T_MINC,
- HV_LOAD, LV_LOAD, DCDC_EFF, PUMP_W, BAT_SET, BAT_COOL_MAX, COP, EDU_T, SPLIT_CAP, FRONT_SHARE, REGEN_PMAX,
- REGEN_FADE, BRAKE_SHARE_F, TC_ON, SLIP_TGT, GOV_V, KP, KI,
- AC_PMAX, AC_EFF, DC_PMAX, DC_EFF) = range(len(_P))
-(A_R, A_MU, A_DRIVE, A_NMOT, A_GEAR, A_ETA, A_TDRAG, A_TMAXIN, A_WMAX, A_TPK, A_PPK, A_REGEN, A_MC, A_MR,
- A_DSTART, A_DEND, A_DMIN, A_BRAKE, A_TCR, A_DISC) = range(N_AXLE_PARAMS)
-AX_F = len(_P)
-AX_R = len(_P) + N_AXLE_PARAMS
+_PI = _positions(_P)
+MASS_TEST = _PI["mass_test_kg"]
+MASS_EQ = _PI["mass_eq_kg"]
+CDA = _PI["cda_m2"]
+RHO = _PI["air_density_kg_per_m3"]
+ROLL = _PI["roll_coef"]
+CGH = _PI["cg_height_m"]
+WB = _PI["wheelbase_m"]
+WF = _PI["front_weight_fraction"]
+T_AMB = _PI["ambient_temp_c"]
+NS = _PI["n_series"]
+NP = _PI["n_parallel"]
+CAP_AH = _PI["cell_capacity_ah"]
+V_MIN = _PI["cell_v_min"]
+V_MAX = _PI["cell_v_max"]
+I_DIS_C = _PI["i_dis_cont_a"]
+I_DIS_P = _PI["i_dis_pulse_a"]
+I_CHG_C = _PI["i_chg_cont_a"]
+I_CHG_P = _PI["i_chg_pulse_a"]
+PULSE_S = _PI["pulse_s"]
+SOC_MIN = _PI["soc_min"]
+SOC_MAX = _PI["soc_max"]
+PACK_C = _PI["pack_heat_capacity_j_per_k"]
+PACK_RTH = _PI["pack_r_th_k_per_w"]
+T_DERATE = _PI["cell_t_derate_c"]
+T_MAXC = _PI["cell_t_max_c"]
+T_MINC = _PI["cell_t_min_c"]
+HV_LOAD = _PI["hv_load_w"]
+LV_LOAD = _PI["lv_load_w"]
+DCDC_EFF = _PI["dcdc_eff"]
+PUMP_W = _PI["pump_w"]
+BAT_SET = _PI["bat_setpoint_c"]
+BAT_COOL_MAX = _PI["bat_cool_max_w"]
+COP = _PI["chiller_cop"]
+EDU_T = _PI["edu_coolant_c"]
+SPLIT_CAP = _PI["split_capability"]
+FRONT_SHARE = _PI["front_share"]
+REGEN_PMAX = _PI["regen_p_max_w"]
+REGEN_FADE = _PI["regen_fade_mps"]
+BRAKE_SHARE_F = _PI["brake_share_front"]
+TC_ON = _PI["tc_on"]
+SLIP_TGT = _PI["slip_target"]
+GOV_V = _PI["governor_mps"]
+KP = _PI["driver_kp"]
+KI = _PI["driver_ki"]
+AC_PMAX = _PI["ac_p_max_w"]
+AC_EFF = _PI["ac_eff"]
+DC_PMAX = _PI["dc_p_max_w"]
+DC_EFF = _PI["dc_eff"]
+_AI = _positions(_AXLE)
+A_R = _AI["r_wheel_m"]
+A_MU = _AI["mu"]
+A_DRIVE = _AI["has_drive"]
+A_NMOT = _AI["n_motor"]
+A_GEAR = _AI["gear"]
+A_ETA = _AI["eta_tr"]
+A_TDRAG = _AI["t_drag_nm"]
+A_TMAXIN = _AI["t_max_in_nm"]
+A_WMAX = _AI["w_max_rad_s"]
+A_TPK = _AI["t_peak_nm"]
+A_PPK = _AI["p_peak_w"]
+A_REGEN = _AI["regen_frac"]
+A_MC = _AI["mot_c_j_per_k"]
+A_MR = _AI["mot_r_k_per_w"]
+A_DSTART = _AI["derate_start_c"]
+A_DEND = _AI["derate_end_c"]
+A_DMIN = _AI["derate_min"]
+A_BRAKE = _AI["brake_t_max_nm"]
+A_TCR = _AI["tc_force_ratio"]
+A_DISC = _AI["disconnect"]
+AX_F, AX_R = AXLE_BASE  # base index of the front / rear axle block: p[AX_F + A_MU] is the front friction
 
 # ----------------------------------------------------------------- trace channels
 CHANNELS = [
@@ -69,10 +150,48 @@ CHANNELS = [
     ("limiter", "Acceleration limiter code"),
 ]
 N_CH = len(CHANNELS)
-CH = {n: i for i, (n, _) in enumerate(CHANNELS)}
-(C_T, C_V, C_X, C_A, C_VREF, C_FDEM, C_FXF, C_FXR, C_SF, C_SR, C_FZF, C_FZR, C_TMF, C_TMR, C_WMF, C_WMR,
- C_LMF, C_LMR, C_LIF, C_LIR, C_LTF, C_LTR, C_LSLIP, C_PMF, C_PMR, C_I, C_VB, C_SOC, C_TC, C_TMOTF, C_TMOTR,
- C_PB, C_PBL, C_PAUX, C_DCDC, C_PBRK, C_PDMAX, C_PCMAX, C_LIM) = range(N_CH)
+CHANNEL_NAMES = [n for n, _ in CHANNELS]
+CH = _positions(CHANNEL_NAMES)
+_CI = CH
+C_T = _CI["time_s"]
+C_V = _CI["speed_mps"]
+C_X = _CI["distance_m"]
+C_A = _CI["accel_mps2"]
+C_VREF = _CI["speed_ref_mps"]
+C_FDEM = _CI["force_demand_n"]
+C_FXF = _CI["wheel_force_front_n"]
+C_FXR = _CI["wheel_force_rear_n"]
+C_SF = _CI["slip_front"]
+C_SR = _CI["slip_rear"]
+C_FZF = _CI["normal_load_front_n"]
+C_FZR = _CI["normal_load_rear_n"]
+C_TMF = _CI["motor_torque_front_nm"]
+C_TMR = _CI["motor_torque_rear_nm"]
+C_WMF = _CI["motor_speed_front_rpm"]
+C_WMR = _CI["motor_speed_rear_rpm"]
+C_LMF = _CI["motor_loss_front_w"]
+C_LMR = _CI["motor_loss_rear_w"]
+C_LIF = _CI["inverter_loss_front_w"]
+C_LIR = _CI["inverter_loss_rear_w"]
+C_LTF = _CI["transmission_loss_front_w"]
+C_LTR = _CI["transmission_loss_rear_w"]
+C_LSLIP = _CI["slip_loss_w"]
+C_PMF = _CI["mech_power_front_w"]
+C_PMR = _CI["mech_power_rear_w"]
+C_I = _CI["battery_current_a"]
+C_VB = _CI["battery_voltage_v"]
+C_SOC = _CI["soc"]
+C_TC = _CI["cell_temp_c"]
+C_TMOTF = _CI["motor_temp_front_c"]
+C_TMOTR = _CI["motor_temp_rear_c"]
+C_PB = _CI["battery_power_w"]
+C_PBL = _CI["battery_loss_w"]
+C_PAUX = _CI["aux_power_w"]
+C_DCDC = _CI["dcdc_loss_w"]
+C_PBRK = _CI["brake_power_w"]
+C_PDMAX = _CI["discharge_limit_w"]
+C_PCMAX = _CI["charge_limit_w"]
+C_LIM = _CI["limiter"]
 
 LIMITERS = {0: "none", 1: "traction", 2: "motor torque/power", 3: "battery power", 4: "speed limit", 5: "driver demand"}
 
@@ -83,10 +202,37 @@ ENERGY_NAMES = [
     "wheel_positive", "wheel_negative", "inverter_in_positive", "torque_time_front", "torque_time_rear",
     "dcdc_loss", "chiller_electric",
 ]
-(E_CHEM, E_TERM, E_BLOSS, E_INV, E_MOT, E_TR, E_SLIP, E_BRK, E_DRAG, E_ROLL, E_GRADE, E_AUX, E_KE, E_WPOS,
- E_WNEG, E_INVPOS, E_TQF, E_TQR, E_DCDC, E_CHIL) = range(len(ENERGY_NAMES))
+_EI = _positions(ENERGY_NAMES)
+E_CHEM = _EI["battery_chemical"]
+E_TERM = _EI["battery_terminal"]
+E_BLOSS = _EI["battery_loss"]
+E_INV = _EI["inverter_loss"]
+E_MOT = _EI["motor_loss"]
+E_TR = _EI["transmission_loss"]
+E_SLIP = _EI["slip_loss"]
+E_BRK = _EI["friction_brake"]
+E_DRAG = _EI["aero_drag"]
+E_ROLL = _EI["rolling_resistance"]
+E_GRADE = _EI["grade"]
+E_AUX = _EI["auxiliaries"]
+E_KE = _EI["kinetic_change"]
+E_WPOS = _EI["wheel_positive"]
+E_WNEG = _EI["wheel_negative"]
+E_INVPOS = _EI["inverter_in_positive"]
+E_TQF = _EI["torque_time_front"]
+E_TQR = _EI["torque_time_rear"]
+E_DCDC = _EI["dcdc_loss"]
+E_CHIL = _EI["chiller_electric"]
 N_E = len(ENERGY_NAMES)
 
-# counters
-(K_CLAMP, K_VLIM, K_ILIM) = range(3)
-N_K = 3
+# ----------------------------------------------------------------- kernel counters
+COUNTERS = [
+    "clamped_lookups",  # map lookups outside a map's axes (held at the edge)
+    "power_limit_overruns",  # steps whose terminal power exceeded the BMS discharge/charge limit
+    "current_beyond_max_power",  # steps asking more than the cell's maximum-power point
+]
+_KI = _positions(COUNTERS)
+K_CLAMP = _KI["clamped_lookups"]
+K_VLIM = _KI["power_limit_overruns"]
+K_ILIM = _KI["current_beyond_max_power"]
+N_K = len(COUNTERS)

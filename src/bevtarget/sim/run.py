@@ -37,18 +37,58 @@ SINKS = ["battery_loss", "inverter_loss", "motor_loss", "transmission_loss", "sl
 
 @dataclass(frozen=True)
 class Trace:
-    """A recorded run: ``data`` is (samples, channels) with the channels of ``layout.CHANNELS``."""
+    """A recorded run: ``data`` is (samples, channels) with the channels of ``layout.CHANNELS``.
+
+    The kernel records one row per time step, then ONE final row: the state after the last
+    step. Per step, states (time, speed, distance, SoC, temperatures) are those at the start
+    of the step and everything else (forces, torques, powers, losses, limits, limiter) is the
+    step's value. In the final row the states are those after the last step, the
+    acceleration is 0, the limiter -1, and the step quantities repeat the last step's (so
+    plots do not drop to zero).
+
+    * ``trace.steps(name)``: per-step values, the final row left out: what sums, means,
+      maxima and moving windows of step quantities use (``steps("time_s")`` is each step's
+      start time);
+    * ``trace.final(name)``: the value after the last step (a state channel's end value);
+    * ``trace[name]``: every sample, the final row included: a state's time history from
+      the start to the end of the run (``trace["distance_m"]`` against ``trace["time_s"]``).
+    """
 
     name: str
     data: np.ndarray
-    channels: tuple[str, ...] = tuple(n for n, _ in L.CHANNELS)
+    channels: tuple[str, ...] = tuple(L.CHANNEL_NAMES)
     labels: dict[str, str] = field(default_factory=lambda: dict(L.CHANNELS))
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.data[:, self.channels.index(name)]
+    def _col(self, name: str) -> int:
+        try:
+            return self.channels.index(name)
+        except ValueError:
+            raise KeyError(f"unknown trace channel '{name}'; channels: {', '.join(self.channels)}") from None
 
-    def to_frame(self) -> pd.DataFrame:
-        return pd.DataFrame(self.data, columns=list(self.channels))
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Every sample of channel ``name``, the final-state row included."""
+        return self.data[:, self._col(name)]
+
+    def steps(self, name: str) -> np.ndarray:
+        """Per-step values of channel ``name`` (one per time step; the final-state row left out)."""
+        return self.data[:-1, self._col(name)]
+
+    def final(self, name: str) -> float:
+        """Channel ``name`` in the final-state row: the state after the last step."""
+        return float(self.data[-1, self._col(name)])
+
+    @property
+    def n_steps(self) -> int:
+        """Number of recorded time steps (rows before the final-state row)."""
+        return self.data.shape[0] - 1
+
+    def to_frame(self, *, final: bool = True) -> pd.DataFrame:
+        """The trace as a DataFrame, one column per channel (unit-suffixed names).
+
+        One row per time step and, with ``final=True`` (the default), the final-state row last
+        (see the class docstring); ``final=False`` gives the per-step rows only.
+        """
+        return pd.DataFrame(self.data if final else self.data[:-1], columns=list(self.channels))
 
 
 @dataclass(frozen=True)
@@ -68,7 +108,7 @@ class DriveRun:
 
     @property
     def distance_m(self) -> float:
-        return float(self.trace["distance_m"][-1])
+        return self.trace.final("distance_m")
 
     @property
     def clamped_lookups(self) -> int:
@@ -99,8 +139,10 @@ def run_cycle(cv: CompiledVehicle, cycle: Cycle, *, dt_s: float = 1.0, soc_start
     tc = t_amb if tc is None else tc
     tm = pp[L.EDU_T] if motor_temp_c is None else motor_temp_c
     v0 = float(cycle.speed_mps[0]) if v0_mps is None else v0_mps
-    tr, en, cnt, done = K.simulate(pp, cv.maps, K.MODE_TRACE, cycle.time_s - cycle.time_s[0], cycle.speed_mps,
-                                   cycle.grade, dt_s, n, v0, initial_soc(cv, soc_start), tc, tm, 0.0, 0.0, 1)
+    tr, en, cnt, done = K.simulate(
+        p=pp, maps=cv.maps, mode=K.MODE_TRACE, ref_time=cycle.time_s - cycle.time_s[0], ref_speed=cycle.speed_mps,
+        ref_grade=cycle.grade, dt=dt_s, n_steps=n, v0=v0, soc0=initial_soc(cv, soc_start), t_cell0=tc, t_mot0=tm,
+        stop_speed=0.0, stop_dist=0.0, record_every=1)
     return DriveRun(Trace(name or cycle.name, tr), en, cnt, done, dt_s)
 
 
@@ -113,9 +155,11 @@ def run_wot(cv: CompiledVehicle, *, v0_mps: float = 0.0, stop_speed_mps: float =
     t_amb = pp[L.T_AMB]
     tc = t_amb if cell_temp_c is None else cell_temp_c
     n = int(round(max_time_s / dt_s))
-    dummy = np.zeros(2)
-    tr, en, cnt, done = K.simulate(pp, cv.maps, K.MODE_WOT, dummy, dummy, np.array([grade, grade]), dt_s, n, v0_mps,
-                                   initial_soc(cv, soc_start), tc, pp[L.EDU_T], stop_speed_mps, stop_distance_m, 1)
+    no_ref = np.zeros(2)  # WOT follows no trace
+    tr, en, cnt, done = K.simulate(
+        p=pp, maps=cv.maps, mode=K.MODE_WOT, ref_time=no_ref, ref_speed=no_ref, ref_grade=np.array([grade, grade]),
+        dt=dt_s, n_steps=n, v0=v0_mps, soc0=initial_soc(cv, soc_start), t_cell0=tc, t_mot0=pp[L.EDU_T],
+        stop_speed=stop_speed_mps, stop_dist=stop_distance_m, record_every=1)
     return DriveRun(Trace(name, tr), en, cnt, done, dt_s)
 
 
