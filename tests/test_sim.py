@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bevtarget.components.battery import solve_current
+from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.components.maps import Interp1D, interp2
 from bevtarget.components.tire import radius_from_size
 from bevtarget.data.cycles import constant_speed, wltc_class3b
@@ -14,7 +15,6 @@ from bevtarget.sim import layout as L
 from bevtarget.sim.compile import compile_vehicle
 from bevtarget.sim.run import run_cycle, run_wot
 from bevtarget.vehicle.load import load_vehicle, with_overrides
-from bevtarget.components.map_types import Map1D, Map2D
 
 
 @pytest.fixture(scope="module")
@@ -45,30 +45,30 @@ def test_no_nan_and_limits_respected(status, sedan):
     tol = 1.01  # step-mean evaluation: predicted at the last step's acceleration (MODEL.md §Simulator)
     for res in status.results.values():
         for name, tr in res.traces.items():
-            d = tr.data[:-1]
+            d = tr.to_frame(final=False).to_numpy()
             assert np.isfinite(d).all(), name
-            i = tr["battery_current_a"][:-1]
+            i = tr.steps("battery_current_a")
             assert i.max() <= p[L.I_DIS_P] * n_cells_p * tol, name
             assert -i.min() <= p[L.I_CHG_P] * n_cells_p * tol, name
-            v = tr["battery_voltage_v"][:-1]
+            v = tr.steps("battery_voltage_v")
             assert v.min() >= p[L.V_MIN] * p[L.NS] * 0.99, name
             assert v.max() <= p[L.V_MAX] * p[L.NS] * 1.01, name
             for ax, base in (("front", L.AX_F), ("rear", L.AX_R)):
-                t = np.abs(tr[f"motor_torque_{ax}_nm"][:-1])
+                t = np.abs(tr.steps(f"motor_torque_{ax}_nm"))
                 assert t.max() <= min(p[base + L.A_TPK], p[base + L.A_TMAXIN]) * tol + p[base + L.A_TDRAG], name
-                rpm = tr[f"motor_speed_{ax}_rpm"][:-1]
+                rpm = tr.steps(f"motor_speed_{ax}_rpm")
                 assert rpm.max() <= p[base + L.A_WMAX] * 60 / (2 * math.pi) * 1.02, name
-                fx = np.abs(tr[f"wheel_force_{ax}_n"][:-1])
-                fz = tr[f"normal_load_{ax}_n"][:-1]
+                fx = np.abs(tr.steps(f"wheel_force_{ax}_n"))
+                fz = tr.steps(f"normal_load_{ax}_n")
                 assert (fx <= p[base + L.A_MU] * fz * tol + 1.0).all(), f"{name}: traction limit on {ax}"
 
 
 def test_signs(sedan):
     r = run_cycle(sedan, wltc_class3b())
     tr = r.trace
-    pm = tr["mech_power_front_w"][:-1] + tr["mech_power_rear_w"][:-1]
-    i = tr["battery_current_a"][:-1]
-    a = tr["accel_mps2"][:-1]
+    pm = tr.steps("mech_power_front_w") + tr.steps("mech_power_rear_w")
+    i = tr.steps("battery_current_a")
+    a = tr.steps("accel_mps2")
     # hard braking: motors generate, current flows into the pack
     hard = a < -1.0
     assert hard.any() and (pm[hard] < 0).all() and (i[hard] < 0).all()
@@ -77,7 +77,7 @@ def test_signs(sedan):
     assert (pm[acc] > 0).all() and (i[acc] > 0).all()
     for ch in ("motor_loss_front_w", "inverter_loss_front_w", "transmission_loss_front_w", "slip_loss_w",
                "brake_power_w"):
-        assert tr[ch][:-1].min() >= -1e-6, ch
+        assert tr.steps(ch).min() >= -1e-6, ch
     # the battery term is (OCV - V) I: R0 loss plus the RC polarisation energy, which flows back briefly
     # when the current reverses; over the cycle it is a loss
     assert r.energy_wh("battery_loss") > 0
@@ -95,11 +95,11 @@ def test_constant_speed_road_load_closed_form(sedan):
     tr = r.trace
     p = sedan.p
     f_expected = 0.5 * p[L.RHO] * p[L.CDA] * v**2 + p[L.ROLL] * p[L.MASS_TEST] * 9.80665
-    f = tr["wheel_force_front_n"][10:-1] + tr["wheel_force_rear_n"][10:-1]
+    f = tr.steps("wheel_force_front_n")[10:] + tr.steps("wheel_force_rear_n")[10:]
     assert f == pytest.approx(np.full_like(f, f_expected), rel=1e-3)
     # and on a 5 % grade the grade force m g sin(atan 0.05) adds
     r2 = run_cycle(sedan, constant_speed(v, 60.0, grade=0.05))
-    f2 = r2.trace["wheel_force_front_n"][10:-1] + r2.trace["wheel_force_rear_n"][10:-1]
+    f2 = r2.trace.steps("wheel_force_front_n")[10:] + r2.trace.steps("wheel_force_rear_n")[10:]
     extra = p[L.MASS_TEST] * 9.80665 * (math.sin(math.atan(0.05))) - p[L.ROLL] * p[L.MASS_TEST] * 9.80665 * (
         1 - math.cos(math.atan(0.05)))
     assert f2 == pytest.approx(np.full_like(f2, f_expected + extra), rel=1e-3)
@@ -122,11 +122,11 @@ def test_constant_ocv_resistor_battery_closed_form():
     e_pack, r_pack = e_cell * ns, r_cell * ns / np_
     run = run_cycle(cv, constant_speed(120 / 3.6, 60.0))
     tr = run.trace
-    p = tr["battery_power_w"][:-1]
+    p = tr.steps("battery_power_w")
     i_expected = (e_pack - np.sqrt(e_pack**2 - 4 * r_pack * p)) / (2 * r_pack)
-    assert tr["battery_current_a"][:-1] == pytest.approx(i_expected, rel=1e-9)
-    assert tr["battery_voltage_v"][:-1] == pytest.approx(e_pack - r_pack * i_expected, rel=1e-9)
-    assert tr["battery_loss_w"][:-1] == pytest.approx(r_pack * i_expected**2, rel=1e-7)
+    assert tr.steps("battery_current_a") == pytest.approx(i_expected, rel=1e-9)
+    assert tr.steps("battery_voltage_v") == pytest.approx(e_pack - r_pack * i_expected, rel=1e-9)
+    assert tr.steps("battery_loss_w") == pytest.approx(r_pack * i_expected**2, rel=1e-7)
     # and the scalar solver itself, discharging and charging
     for pw in (50e3, -30e3):
         i, over = solve_current(cv.p, e_cell, 0.0, r_cell, pw)
@@ -216,11 +216,107 @@ def test_disconnect_unit_drops_secondary_losses_and_keeps_performance():
     w0, w1 = wltc.run(base), wltc.run(disc)
     assert w1.figures["wltc_front_torque_share"] == 0.0
     tr = w1.traces["wltc"]
-    open_ = tr["wheel_force_front_n"][:-1] == 0.0
+    open_ = tr.steps("wheel_force_front_n") == 0.0
     assert open_.mean() > 0.95
-    assert (tr["motor_loss_front_w"][:-1][open_] == 0.0).all() and (tr["inverter_loss_front_w"][:-1][open_] == 0.0).all()
+    assert (tr.steps("motor_loss_front_w")[open_] == 0.0).all() and (tr.steps("inverter_loss_front_w")[open_] == 0.0).all()
     assert (w1.figures["wltc_consumption_battery_wh_per_km"]
             < 0.97 * w0.figures["wltc_consumption_battery_wh_per_km"])
     assert w1.max_audit_error < 1e-6
     a0, a1 = acceleration.run(base), acceleration.run(disc)
     assert a1.figures["t_0_100kmh_s"] == pytest.approx(a0.figures["t_0_100kmh_s"], rel=1e-3)
+
+
+def test_trace_keeps_steps_and_final_state_apart(sedan):
+    cyc = wltc_class3b()
+    r = run_cycle(sedan, cyc)
+    tr = r.trace
+    n = r.steps
+    assert tr.n_steps == n == len(tr.steps("time_s")) == len(tr["time_s"]) - 1
+    assert tr.steps("time_s") == pytest.approx(np.arange(n) * r.dt_s)
+    assert tr.final("time_s") == pytest.approx(n * r.dt_s)
+    assert tr.final("distance_m") == r.distance_m and tr.final("soc") < tr.steps("soc")[0]
+    # the final sample is the state after the last step: at WOT speed and distance move on from the
+    # last step's start, while the step quantities repeat the last step's
+    w = run_wot(sedan, stop_speed_mps=20.0, dt_s=0.01).trace
+    assert w.final("speed_mps") > w.steps("speed_mps")[-1] and w.final("distance_m") > w.steps("distance_m")[-1]
+    assert w.final("speed_mps") >= 20.0 > w.steps("speed_mps")[-1]
+    assert w.final("battery_power_w") == w.steps("battery_power_w")[-1]
+    assert tr.final("accel_mps2") == 0.0 and tr.final("limiter") == -1.0 and (tr.steps("limiter") >= 0).all()
+    frame = tr.to_frame()
+    assert len(frame) == n + 1 and list(frame.columns) == [c for c, _ in L.CHANNELS]
+    assert frame["distance_m"].iloc[-1] == tr.final("distance_m")
+    assert len(tr.to_frame(final=False)) == n
+    with pytest.raises(KeyError, match="unknown trace channel 'speed_kmh'"):
+        tr.steps("speed_kmh")
+
+
+def test_capability_is_a_named_record(sedan):
+    from bevtarget.sim import kernel as K
+
+    p = sedan.p
+    clamp = np.zeros(1, np.int64)
+    cap = K.capability(p, sedan.maps, 20.0, 0.0, 0.0, 0.8, 25.0, 0.0, 60.0, 60.0, 0.0, 0.0, clamp)
+    assert type(cap).__name__ == "Capability" and cap._fields == K.Capability._fields
+    # flat road, no acceleration: the axle loads carry the weight (drag moves load rearward)
+    assert cap.normal_load_front_n + cap.normal_load_rear_n == pytest.approx(p[L.MASS_TEST] * 9.80665)
+    assert cap.discharge_limit_w > 0 and cap.charge_limit_w > 0
+    assert p[L.V_MIN] < cap.ocv_v < p[L.V_MAX] and cap.r0_ohm > 0 and cap.tau1_s > 0
+    assert cap.limiter_front in (1, 2) and cap.limiter_rear in (1, 2)
+    assert cap.force_max_front_n + cap.force_max_rear_n > 0 and cap.regen_force_max_rear_n > 0
+
+
+def _with_cell_maps(**maps):
+    v = load_vehicle("sedan")
+    cell = v.battery.cell.model_copy(update=maps)
+    return v.model_copy(update={"battery": v.battery.model_copy(update={"cell": cell})})
+
+
+def _lookup(m, soc, temp):
+    return interp2(np.asarray(m.x, float), np.asarray(m.y, float), np.asarray(m.z, float), soc, temp,
+                   np.zeros(1, np.int64))
+
+
+QUERIES = [(s, t) for s in (0.0, 0.03, 0.27, 0.5, 0.81, 1.0) for t in (-25.0, -3.0, 17.0, 25.0, 44.0, 70.0)]
+
+
+@pytest.mark.parametrize("which", ["r0", "r1"])
+def test_user_resistance_map_on_its_own_axes(which):
+    """A user R0 (or R1) map on axes other than the generated partner's compiles; the kernel's
+    lookups return each map's own values (both resampled onto the union of the axes)."""
+    from bevtarget.components.maps import cell_resistance_maps
+
+    user = Map2D(x_name="soc", y_name="temp_c", z_name=f"{which}_ohm", x=[0.0, 0.4, 1.0], y=[0.0, 25.0, 45.0],
+                 z=[[0.004, 0.002, 0.0015], [0.003, 0.0014, 0.0011], [0.0032, 0.0016, 0.0012]])
+    v = _with_cell_maps(**{which: user})
+    cv = compile_vehicle(v)
+    expect = cell_resistance_maps(v.battery.cell)
+    assert expect[which] == user
+    other = "r1" if which == "r0" else "r0"
+    assert list(expect[other].x) != list(user.x)  # the generated partner really is on other axes
+    m = cv.maps
+    for name in ("r0", "r1"):
+        z = getattr(m, name)
+        for s, t in QUERIES:
+            got = interp2(m.r_soc, m.r_temp, z, s, t, np.zeros(1, np.int64))
+            assert got == pytest.approx(_lookup(expect[name], s, t), rel=1e-12), (name, s, t)
+    res = run_status(cv, tests=["wltc", "acceleration"])
+    assert res.figures["wltc_range_km"] > 0 and res.figures["t_0_100kmh_s"] > 0
+    assert res.figures["energy_audit_max_rel_error"] < 1e-3
+
+
+def test_resampling_onto_shared_axes_leaves_figures_unchanged(sedan):
+    """R1 given as the generated R1 on a refined grid: the vehicle runs exactly like the default."""
+    from bevtarget.components.maps import cell_resistance_maps
+
+    v = load_vehicle("sedan")
+    r1 = cell_resistance_maps(v.battery.cell)["r1"]
+    xs = sorted(set(r1.x) | {0.5 * (a + b) for a, b in zip(r1.x, r1.x[1:], strict=False)})
+    ys = sorted(set(r1.y) | {5.0, 33.0})
+    fine = Map2D(x_name="soc", y_name="temp_c", z_name="r1_ohm", x=xs, y=ys,
+                 z=[[_lookup(r1, s, t) for t in ys] for s in xs])
+    cv = compile_vehicle(_with_cell_maps(r1=fine))
+    assert cv.maps.r_soc.size == len(xs) and cv.maps.r_temp.size == len(ys)
+    base = run_status(sedan, tests=["wltc", "acceleration"]).figures
+    got = run_status(cv, tests=["wltc", "acceleration"]).figures
+    for k in ("wltc_consumption_battery_wh_per_km", "wltc_range_km", "t_0_100kmh_s", "quarter_mile_s"):
+        assert got[k] == pytest.approx(base[k], rel=1e-9), k

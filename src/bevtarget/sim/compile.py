@@ -3,7 +3,17 @@
 ``CompiledVehicle.p`` is the flat float64 parameter vector (layout in ``layout.py``),
 ``CompiledVehicle.maps`` a namedtuple of arrays (numba reads namedtuples natively).
 Derived quantities (test mass, equivalent mass, radii, speed limits, thermal
-defaults, usable energy) are computed here once, so nothing in the kernel derives.
+defaults, usable energy) are computed here once, so nothing in the kernel derives;
+hence a changed vehicle is compiled again from its ``Vehicle`` (``with_overrides``,
+then :func:`compile_vehicle`), never patched in ``p``.
+
+Cell maps: the kernel looks R0 and R1 up on one pair of axes (``Maps.r_soc``,
+``Maps.r_temp``). When a vehicle's R0 and R1 maps (either given by the user, or one given
+and the other generated) have different axes, both are resampled with the one
+interpolator (``components.maps.interp2``) onto the union of their axes: every R0 and R1
+lookup inside a map gives the same value as before (a piecewise-bilinear map is exact on a
+refinement of its grid, and its edge values hold outside it, as the lookups clamp); only
+the range outside which a lookup counts as clamped becomes the union's.
 """
 
 from __future__ import annotations
@@ -13,10 +23,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bevtarget.components.map_types import Map2D
 from bevtarget.components.maps import (
     RPM_TO_RAD_S,
     cell_ocv_map,
     cell_resistance_maps,
+    interp2,
     inverter_efficiency_map,
     map2d_arrays,
     motor_loss_map,
@@ -31,13 +43,20 @@ MOTOR_ACTIVE_HEAT_J_PER_KG_K = 180.0  # 40 % of the mass (windings, stator) at 4
 Maps = namedtuple(
     "Maps",
     [
+        # per axle (_f front, _r rear): motor loss [W] over (speed [rad/s], torque [N·m]), inverter efficiency
         "loss_x_f", "loss_y_f", "loss_z_f", "inv_x_f", "inv_y_f", "inv_z_f",
         "loss_x_r", "loss_y_r", "loss_z_r", "inv_x_r", "inv_y_r", "inv_z_r",
+        # cell: OCV [V] over SoC; R0, R1 [Ω] on shared axes (SoC, temperature [°C]); tau1, R2, tau2 on their own
         "ocv_soc", "ocv_v", "r_soc", "r_temp", "r0", "r1", "tau_soc", "tau_temp", "tau1",
         "r2_soc", "r2_temp", "r2", "tau2_soc", "tau2_temp", "tau2",
+        # tire force ratio over slip, per axle; DC charging power [W] over SoC
         "slip_ratio_f", "slip_f", "slip_ratio_r", "slip_r", "dc_soc", "dc_power_w",
     ],
 )
+"""The kernels' map arrays, built by keyword in :func:`compile_vehicle`."""
+
+AxleMaps = namedtuple("AxleMaps", ["loss_x", "loss_y", "loss_z", "inv_x", "inv_y", "inv_z"])
+"""One axle's motor-loss and inverter-efficiency arrays (speeds in rad/s)."""
 
 
 @dataclass(frozen=True)
@@ -53,12 +72,6 @@ class CompiledVehicle:
     def name(self) -> str:
         return self.vehicle.name
 
-    def with_params(self, **changes: float) -> CompiledVehicle:
-        p = self.p.copy()
-        for k, v in changes.items():
-            p[L.IDX[k]] = v
-        return CompiledVehicle(self.vehicle, p, self.maps, self.usable_energy_wh, self.pack_mass_kg, self.nominal_energy_wh)
-
 
 def motor_thermal(m: Motor, coolant_c: float) -> tuple[float, float]:
     """Heat capacity [J/K] and winding-to-coolant resistance [K/W] (defaults documented in MODEL.md)."""
@@ -71,7 +84,7 @@ def motor_thermal(m: Motor, coolant_c: float) -> tuple[float, float]:
     return c, max(m.derate_start_c - coolant_c, 10.0) / loss_cont
 
 
-def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], tuple]:
+def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], AxleMaps]:
     r = rolling_radius_m(ax.tire)
     vals = dict.fromkeys(L._AXLE, 0.0)
     tc = v.control.slip_target if v.control.traction_control else 1.0
@@ -80,8 +93,8 @@ def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], tuple]:
                 tc_force_ratio=force_ratio_at(tc, ax.tire.slip_curve) if v.control.traction_control else 1.0,
                 disconnect=1.0 if ax is (v.front if v.control.disconnect_axle == "front" else
                                          v.rear if v.control.disconnect_axle == "rear" else None) else 0.0)
-    dummy = (np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.zeros((2, 2)))
-    maps: tuple = dummy + (np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.ones((2, 2)))
+    unit = np.array([0.0, 1.0])
+    maps = AxleMaps(loss_x=unit, loss_y=unit, loss_z=np.zeros((2, 2)), inv_x=unit, inv_y=unit, inv_z=np.ones((2, 2)))
     if ax.drive is not None:
         d = ax.drive
         m, t = d.motor, d.transmission
@@ -96,7 +109,7 @@ def _axle_params(v: Vehicle, ax: Axle) -> tuple[list[float], tuple]:
         )
         lx, ly, lz = map2d_arrays(motor_loss_map(m))
         ix, iy, iz = map2d_arrays(inverter_efficiency_map(d.inverter, m))
-        maps = (lx * RPM_TO_RAD_S, ly, lz, ix * RPM_TO_RAD_S, iy, iz)
+        maps = AxleMaps(loss_x=lx * RPM_TO_RAD_S, loss_y=ly, loss_z=lz, inv_x=ix * RPM_TO_RAD_S, inv_y=iy, inv_z=iz)
     return [vals[n] for n in L._AXLE], maps
 
 
@@ -114,6 +127,27 @@ def usable_energy_wh(v: Vehicle) -> float:
     return battery_usable_energy_wh(v.battery)
 
 
+def shared_axes(a: Map2D, b: Map2D) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Two 2-D maps on one pair of axes: (x, y, z of ``a``, z of ``b``).
+
+    Maps that already share their axes are returned as they are. Otherwise both are
+    resampled with the kernel's interpolator (``interp2``, clamping at the edges) onto the
+    union of their x and of their y axes; on that refined grid bilinear interpolation gives
+    back each map's own values everywhere (see the module docstring).
+    """
+    ax, ay, az = map2d_arrays(a)
+    bx, by, bz = map2d_arrays(b)
+    if np.array_equal(ax, bx) and np.array_equal(ay, by):
+        return ax, ay, az, bz
+    x, y = np.union1d(ax, bx), np.union1d(ay, by)
+    not_counted = np.zeros(1, np.int64)  # resampling outside one map's axes is not a kernel lookup
+
+    def on_grid(mx: np.ndarray, my: np.ndarray, mz: np.ndarray) -> np.ndarray:
+        return np.array([[interp2(mx, my, mz, float(qx), float(qy), not_counted) for qy in y] for qx in x])
+
+    return x, y, on_grid(ax, ay, az), on_grid(bx, by, bz)
+
+
 def compile_vehicle(v: Vehicle) -> CompiledVehicle:
     b, cell, pack = v.body, v.battery.cell, v.battery.pack
     m_test = b.curb_mass_kg + b.driver_mass_kg + b.payload_kg
@@ -121,7 +155,7 @@ def compile_vehicle(v: Vehicle) -> CompiledVehicle:
     pr, mr = _axle_params(v, v.rear)
     inertia = 0.0
     for ax, vals in ((v.front, pf), (v.rear, pr)):
-        r = vals[L.A_R]
+        r = vals[L.A_R]  # position of r_wheel_m in the axle block
         inertia += 2 * b.wheel_inertia_kgm2 / r**2
         if ax.drive is not None:
             inertia += ax.drive.motor_count * ax.drive.motor.rotor_inertia_kgm2 * ax.drive.transmission.ratio**2 / r**2
@@ -170,16 +204,19 @@ def compile_vehicle(v: Vehicle) -> CompiledVehicle:
     else:
         dcs, dcp = np.array([0.0, 1.0]), np.array([1e9, 1e9])
 
-    def a2(name: str) -> tuple:
-        return map2d_arrays(rm[name])
-
-    r0x, r0y, r0z = a2("r0")
-    _, _, r1z = a2("r1")
-    if rm["r1"].x != rm["r0"].x or rm["r1"].y != rm["r0"].y:
-        raise ValueError("r1 map must share the axes of the r0 map")
+    r_soc, r_temp, r0, r1 = shared_axes(rm["r0"], rm["r1"])
+    tau_soc, tau_temp, tau1 = map2d_arrays(rm["tau1"])
+    r2_soc, r2_temp, r2 = map2d_arrays(rm["r2"])
+    tau2_soc, tau2_temp, tau2 = map2d_arrays(rm["tau2"])
     maps = Maps(
-        *mf, *mr, np.asarray(ocv.x, float), np.asarray(ocv.y, float), r0x, r0y, r0z, r1z, *a2("tau1"),
-        *a2("r2"), *a2("tau2"), rf, sf, rr, sr, dcs, dcp,
+        loss_x_f=mf.loss_x, loss_y_f=mf.loss_y, loss_z_f=mf.loss_z, inv_x_f=mf.inv_x, inv_y_f=mf.inv_y,
+        inv_z_f=mf.inv_z,
+        loss_x_r=mr.loss_x, loss_y_r=mr.loss_y, loss_z_r=mr.loss_z, inv_x_r=mr.inv_x, inv_y_r=mr.inv_y,
+        inv_z_r=mr.inv_z,
+        ocv_soc=np.asarray(ocv.x, float), ocv_v=np.asarray(ocv.y, float),
+        r_soc=r_soc, r_temp=r_temp, r0=r0, r1=r1, tau_soc=tau_soc, tau_temp=tau_temp, tau1=tau1,
+        r2_soc=r2_soc, r2_temp=r2_temp, r2=r2, tau2_soc=tau2_soc, tau2_temp=tau2_temp, tau2=tau2,
+        slip_ratio_f=rf, slip_f=sf, slip_ratio_r=rr, slip_r=sr, dc_soc=dcs, dc_power_w=dcp,
     )
     return CompiledVehicle(
         vehicle=v, p=p, maps=maps, usable_energy_wh=usable_energy_wh(v), pack_mass_kg=pack_mass,
