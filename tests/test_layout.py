@@ -25,6 +25,7 @@ BLOCKS = {
     "_CI": (L.CHANNEL_NAMES, "C_"),
     "_EI": (L.ENERGY_NAMES, "E_"),
     "_KI": (L.COUNTERS, "K_"),
+    "_QI": (L.CHARGE_CHANNEL_NAMES, "Q_"),
 }
 
 
@@ -46,9 +47,10 @@ CONSTANTS = _constants(SOURCE)
 
 @pytest.mark.parametrize("block", list(BLOCKS))
 def test_every_constant_is_the_position_of_its_name(block: str) -> None:
-    names, _ = BLOCKS[block]
+    names, prefix = BLOCKS[block]
     assert CONSTANTS[block], f"no constants found for {block}"
     for const, name in CONSTANTS[block]:
+        assert const.startswith(prefix), f"{const}: constants of {block} start with '{prefix}'"
         value = getattr(L, const)
         assert type(value) is int, const  # numba freezes plain int globals as compile-time constants
         assert value == names.index(name), f"{const} = {value}, but '{name}' is at {names.index(name)}"
@@ -82,7 +84,7 @@ def test_inserting_a_name_in_the_middle_moves_every_constant_with_its_name() -> 
     assert ns["C_SOC"] == L.C_SOC + 1 and ns["C_V"] == L.C_V
     assert ns["AX_F"] == L.AX_F + 1 and ns["N_PARAMS"] == L.N_PARAMS + 1
     edited = {"_PI": ns["_P"], "_AI": ns["_AXLE"], "_CI": ns["CHANNEL_NAMES"], "_EI": ns["ENERGY_NAMES"],
-              "_KI": ns["COUNTERS"]}
+              "_KI": ns["COUNTERS"], "_QI": ns["CHARGE_CHANNEL_NAMES"]}
     for block, pairs in _constants(src).items():
         for const, name in pairs:
             assert ns[const] == edited[block].index(name), const
@@ -101,6 +103,7 @@ def test_derived_tables_agree() -> None:
     assert all(L.PARAM_NAMES[L.AX_F + i] == f"{n}_f" and L.PARAM_NAMES[L.AX_R + i] == f"{n}_r"
                for i, n in enumerate(L._AXLE))
     assert L.N_CH == len(L.CHANNELS) and L.N_E == len(L.ENERGY_NAMES) and L.N_K == len(L.COUNTERS)
+    assert L.N_Q == len(L.CHARGE_CHANNEL_NAMES)
     assert all(L.CH[n] == i for i, (n, _) in enumerate(L.CHANNELS))
 
 

@@ -320,3 +320,19 @@ def test_resampling_onto_shared_axes_leaves_figures_unchanged(sedan):
     got = run_status(cv, tests=["wltc", "acceleration"]).figures
     for k in ("wltc_consumption_battery_wh_per_km", "wltc_range_km", "t_0_100kmh_s", "quarter_mile_s"):
         assert got[k] == pytest.approx(base[k], rel=1e-9), k
+
+
+def test_charge_returns_a_named_record_with_a_named_trace(sedan):
+    from bevtarget.procedures.charging import Settings, _charge
+    from bevtarget.sim.run import Trace, initial_soc
+
+    c = _charge(sedan, 1, Settings())
+    assert type(c).__name__ == "ChargeRun" and c.trace.shape[1] == L.N_Q
+    tr = Trace("dc", c.trace, channels=tuple(L.CHARGE_CHANNEL_NAMES))
+    assert tr.final("time_s") == c.time_s == pytest.approx(tr.n_steps * Settings().dt_s)
+    assert tr.steps("soc")[0] == pytest.approx(initial_soc(sedan, 0.05)) and tr.final("soc") >= initial_soc(sedan, 0.85)
+    assert (np.diff(tr["soc"]) > 0).all() and (tr.steps("battery_power_w") > 0).all()
+    assert (tr.steps("battery_current_a") < 0).all()  # charging: current into the pack
+    assert set(np.unique(tr.steps("bms_limited"))) <= {0.0, 1.0}
+    # grid energy = stored + charger loss + battery loss + auxiliaries
+    assert c.grid_j == pytest.approx(c.chemical_j + c.charger_loss_j + c.battery_loss_j + c.aux_j, rel=1e-9)

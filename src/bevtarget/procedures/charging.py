@@ -14,8 +14,9 @@ from dataclasses import dataclass
 
 from bevtarget.procedures.base import Result
 from bevtarget.sim import kernel as K
+from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle
-from bevtarget.sim.run import EnergyAudit, initial_soc
+from bevtarget.sim.run import EnergyAudit, Trace, initial_soc
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,7 @@ class Settings:
     dt_s: float = 5.0
 
 
-def _charge(cv: CompiledVehicle, dc: int, s: Settings, p=None):
+def _charge(cv: CompiledVehicle, dc: int, s: Settings, p=None) -> K.ChargeRun:
     pp = cv.p if p is None else p
     s0, s1 = initial_soc(cv, s.soc_from), initial_soc(cv, s.soc_to)
     t0 = cv.vehicle.charger.charge_temp_c
@@ -41,8 +42,8 @@ def ac_charge_efficiency(cv: CompiledVehicle) -> float:
     if key not in _AC_EFF_CACHE:
         if len(_AC_EFF_CACHE) > 256:
             _AC_EFF_CACHE.clear()
-        _, e_grid, e_chem, *_ = _charge(cv, 0, Settings())
-        _AC_EFF_CACHE[key] = e_chem / e_grid
+        c = _charge(cv, 0, Settings())
+        _AC_EFF_CACHE[key] = c.chemical_j / c.grid_j
     return _AC_EFF_CACHE[key]
 
 
@@ -52,9 +53,11 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     audits = {}
     info = {}
     for tag, dc in (("ac", 0), ("dc", 1)):
-        t, e_grid, e_chem, e_chg, e_bl, e_aux, tr = _charge(cv, dc, settings)
-        soc_end = tr[-1, 1]
-        if soc_end < initial_soc(cv, settings.soc_to) - 1e-6:
+        c = _charge(cv, dc, settings)
+        t, e_grid, e_chem, e_chg, e_bl = c.time_s, c.grid_j, c.chemical_j, c.charger_loss_j, c.battery_loss_j
+        tr = Trace(f"{tag} charge", c.trace, channels=tuple(L.CHARGE_CHANNEL_NAMES),
+                   labels={n: label for n, label in L.CHANNELS if n in L.CHARGE_CHANNEL_NAMES})
+        if tr.final("soc") < initial_soc(cv, settings.soc_to) - 1e-6:
             figures[f"charge_{tag}_5_85_min"] = None
             reasons[f"charge_{tag}_5_85_min"] = "charging stopped before 85 % (BMS charge limit reached zero)"
         else:
@@ -62,14 +65,14 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
         figures[f"charge_{tag}_grid_energy_kwh"] = e_grid / 3.6e6
         figures[f"charge_{tag}_loss_kwh"] = (e_chg + e_bl) / 3.6e6
         if tag == "dc":
-            p = tr[:-1, 2]
+            p = tr.steps("battery_power_w")
             figures["charge_dc_peak_power_kw"] = float(p.max() / 1000.0) if p.size else 0.0
             figures["charge_dc_mean_power_kw"] = float(e_chem / max(t, 1e-9) / 1000.0)
         terms = {"stored": e_chem / 3600, "charger_loss": e_chg / 3600, "battery_loss": e_bl / 3600,
-                 "auxiliaries": e_aux / 3600}
+                 "auxiliaries": c.aux_j / 3600}
         audits[f"charge_{tag}"] = EnergyAudit(terms, e_grid / 3600, sum(terms.values()))
-        info[f"{tag}_trace"] = tr
-        bms_share = float(tr[:-1, 6].mean()) if tr.shape[0] > 1 else 0.0
+        info[f"{tag}_trace"] = c.trace  # the array (columns layout.CHARGE_CHANNEL_NAMES)
+        bms_share = float(tr.steps("bms_limited").mean()) if tr.n_steps > 0 else 0.0
         info[f"{tag}_limited_by"] = (f"BMS charge limit {bms_share:.0%} of the time, "
                                      f"{'station' if dc else 'on-board charger'} {1 - bms_share:.0%}")
         info[f"{tag}_efficiency"] = e_chem / e_grid if e_grid > 0 else None

@@ -131,12 +131,20 @@ from bevtarget.sim.layout import (
     N_CH,
     N_E,
     N_K,
+    N_Q,
     NP,
     NS,
     PACK_C,
     PACK_RTH,
     PULSE_S,
     PUMP_W,
+    Q_BMS,
+    Q_I,
+    Q_PB,
+    Q_SOC,
+    Q_T,
+    Q_TC,
+    Q_VB,
     RHO,
     ROLL,
     WB,
@@ -579,13 +587,25 @@ def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
 
 
 # charging ----------------------------------------------------------------------------
+ChargeRun = namedtuple("ChargeRun", [
+    "time_s",  # charging time
+    "grid_j",  # energy drawn from the grid (AC) or the station (DC)
+    "chemical_j",  # chemical energy stored in the cells (OCV x current)
+    "charger_loss_j",  # on-board charger / station-side conversion loss
+    "battery_loss_j",  # cell loss (R0 and RC branches)
+    "aux_j",  # auxiliaries running during the charge
+    "trace",  # (steps + 1, layout.N_Q), channels layout.CHARGE_CHANNEL_NAMES; last row: the final state
+])
+"""What :func:`charge` returns: one named record."""
+
+
 @njit(cache=True, fastmath=True)
 def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
-    """Charge from soc0 to soc1. dc=1: DC station (power curve, station limit), dc=0: AC on-board charger.
+    """Charge from soc0 to soc1 (absolute SoC), cells starting at t0 [°C], steps of dt [s].
 
-    Returns (time [s], grid energy [J], chemical energy stored [J], charger loss [J], battery loss [J],
-    aux energy [J], trace (t, soc, power at battery [W], current [A], voltage [V], cell temp [°C],
-    limiter: 0 charger/station or DC curve, 1 BMS)).
+    dc=1: DC station (power curve, station limit), dc=0: AC on-board charger. Returns a
+    :data:`ChargeRun`; its trace has one row per step, written by name
+    (``layout.CHARGE_CHANNEL_NAMES``), then the final state (time, SoC, cell temperature).
     """
     clamp = np.zeros(1, np.int64)
     soc = soc0
@@ -598,7 +618,7 @@ def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
     e_chg = 0.0
     e_bl = 0.0
     e_aux = 0.0
-    tr = np.zeros((max_steps + 1, 7))
+    tr = np.zeros((max_steps + 1, N_Q))
     k = 0
     pulse_used = 0.0
     while soc < soc1 and k < max_steps:
@@ -623,13 +643,14 @@ def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
         v_cell = ocv - v1 - v2 - r0 * i_cell
         p_chem = -ocv * i_cell * ncell
         p_bl = p_bat - p_chem
-        tr[k, 0] = k * dt
-        tr[k, 1] = soc
-        tr[k, 2] = p_bat
-        tr[k, 3] = i_cell * p[NP]
-        tr[k, 4] = v_cell * p[NS]
-        tr[k, 5] = t_cell
-        tr[k, 6] = lim_code
+        row = tr[k]
+        row[Q_T] = k * dt
+        row[Q_SOC] = soc
+        row[Q_PB] = p_bat
+        row[Q_I] = i_cell * p[NP]
+        row[Q_VB] = v_cell * p[NS]
+        row[Q_TC] = t_cell
+        row[Q_BMS] = lim_code
         e_grid += p_in * dt
         e_chem += p_chem * dt
         e_chg += (p_in - p_line) * dt
@@ -641,7 +662,8 @@ def charge(p, maps, dc, soc0, soc1, t0, dt, max_steps):
         t_cell += (p_bl - q_cool) * dt / p[PACK_C]
         pulse_used = pulse_update(pulse_used, -i_cell, p[I_CHG_C], p[PULSE_S], dt)
         k += 1
-    tr[k, 0] = k * dt
-    tr[k, 1] = soc
-    tr[k, 5] = t_cell
-    return k * dt, e_grid, e_chem, e_chg, e_bl, e_aux, tr[: k + 1]
+    tr[k, Q_T] = k * dt
+    tr[k, Q_SOC] = soc
+    tr[k, Q_TC] = t_cell
+    return ChargeRun(time_s=k * dt, grid_j=e_grid, chemical_j=e_chem, charger_loss_j=e_chg, battery_loss_j=e_bl,
+                     aux_j=e_aux, trace=tr[: k + 1])

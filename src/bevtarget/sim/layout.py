@@ -2,7 +2,8 @@
 
 Each block is ONE list of names (names carry units): the parameter vector (``_P``, then
 ``_AXLE`` once per axle), the trace channels (``CHANNELS``), the energy audit
-(``ENERGY_NAMES``) and the kernel's counters (``COUNTERS``). Every index constant the
+(``ENERGY_NAMES``), the kernel's counters (``COUNTERS``) and the charging trace
+(``CHARGE_CHANNEL_NAMES``). Every index constant the
 kernels use is looked up from its block by name (``MASS_TEST = _PI["mass_test_kg"]``), so
 inserting, removing or reordering a name moves every constant with its name and cannot
 shift the meaning of another; an unknown or repeated name fails at import.
@@ -194,6 +195,22 @@ C_PCMAX = _CI["charge_limit_w"]
 C_LIM = _CI["limiter"]
 
 LIMITERS = {0: "none", 1: "traction", 2: "motor torque/power", 3: "battery power", 4: "speed limit", 5: "driver demand"}
+
+# ----------------------------------------------------------------- charging trace (kernel.charge)
+# one row per charging step, then the state after the last step (time, SoC, cell temperature)
+CHARGE_CHANNEL_NAMES = [
+    "time_s", "soc", "battery_power_w", "battery_current_a", "battery_voltage_v", "cell_temp_c",
+    "bms_limited",  # 1: the BMS charge limit sets the power, 0: the charger / station (or the DC curve)
+]
+N_Q = len(CHARGE_CHANNEL_NAMES)
+_QI = _positions(CHARGE_CHANNEL_NAMES)
+Q_T = _QI["time_s"]
+Q_SOC = _QI["soc"]
+Q_PB = _QI["battery_power_w"]
+Q_I = _QI["battery_current_a"]
+Q_VB = _QI["battery_voltage_v"]
+Q_TC = _QI["cell_temp_c"]
+Q_BMS = _QI["bms_limited"]
 
 # ----------------------------------------------------------------- energy audit [J]
 ENERGY_NAMES = [
