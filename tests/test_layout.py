@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import ast
 import inspect
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -72,14 +74,21 @@ def test_no_positional_range_unpacking_left() -> None:
             assert not (isinstance(fn, ast.Name) and fn.id == "range"), ast.unparse(node)
 
 
-def test_inserting_a_name_in_the_middle_moves_every_constant_with_its_name() -> None:
+def _exec_edited(src: str, where: Path) -> dict:
+    # run as a module in an empty folder: its cache guard finds no kernel modules there
+    ns: dict = {"__name__": "edited_layout", "__file__": str(where / "sim" / "edited_layout.py")}
+    exec(compile(src, "edited_layout.py", "exec"), ns)
+    return ns
+
+
+def test_inserting_a_name_in_the_middle_moves_every_constant_with_its_name(tmp_path: Path) -> None:
     # insert a new parameter before "n_series" (and a channel before "soc"): execute the edited
     # module and check every constant again against the edited lists
     src = SOURCE.replace('"n_series", "n_parallel",', '"new_param_x", "n_series", "n_parallel",', 1)
     src = src.replace('("soc", "SoC [-]"),', '("new_channel_y", "New [-]"), ("soc", "SoC [-]"),', 1)
     assert src.count("new_param_x") == 1 and src.count("new_channel_y") == 1
-    ns: dict = {"__name__": "edited_layout"}
-    exec(compile(src, "edited_layout.py", "exec"), ns)
+    ns = _exec_edited(src, tmp_path)
+    assert ns["LAYOUT_KEY"] != L.LAYOUT_KEY
     assert ns["NS"] == L.NS + 1 and ns["NP"] == L.NP + 1 and ns["MASS_TEST"] == L.MASS_TEST
     assert ns["C_SOC"] == L.C_SOC + 1 and ns["C_V"] == L.C_V
     assert ns["AX_F"] == L.AX_F + 1 and ns["N_PARAMS"] == L.N_PARAMS + 1
@@ -90,10 +99,10 @@ def test_inserting_a_name_in_the_middle_moves_every_constant_with_its_name() -> 
             assert ns[const] == edited[block].index(name), const
 
 
-def test_a_repeated_name_fails_at_import() -> None:
+def test_a_repeated_name_fails_at_import(tmp_path: Path) -> None:
     src = SOURCE.replace('"n_series", "n_parallel",', '"n_series", "n_series", "n_parallel",', 1)
     with pytest.raises(ValueError, match="repeated layout name"):
-        exec(compile(src, "edited_layout.py", "exec"), {"__name__": "edited_layout"})
+        _exec_edited(src, tmp_path)
 
 
 def test_derived_tables_agree() -> None:
@@ -135,3 +144,34 @@ def test_maps_fields_are_arrays_named_as_built() -> None:
     cell = load_vehicle("sedan").battery.cell
     assert cv.maps.ocv_v[0] == pytest.approx(cell.min_voltage_v) and cv.maps.ocv_v[-1] == pytest.approx(cell.max_voltage_v)
     assert cv.maps.r0.shape == (cv.maps.r_soc.size, cv.maps.r_temp.size) == cv.maps.r1.shape
+
+
+def test_cache_guard_lists_every_module_that_compiles_layout_constants() -> None:
+    root = Path(L.__file__).resolve().parents[1]
+    users = set()
+    for f in root.rglob("*.py"):
+        text = f.read_text(encoding="utf-8")
+        if "njit" in text and re.search(r"from bevtarget\.sim\.layout import|from bevtarget\.sim import layout", text):
+            users.add(f.relative_to(root).as_posix())
+    assert users == set(L.NUMBA_MODULES)
+
+
+def test_cache_guard_drops_indexes_built_with_another_layout(tmp_path: Path) -> None:
+    src = tmp_path / "pkg" / "mod_a.py"
+    src.parent.mkdir()
+    src.write_text("x = 1\n")
+    d = L.numba_cache_dir(src)
+    assert d is not None
+    mine, other = d / "mod_a.fn-3.py311.nbi", d / "other.fn-3.py311.nbi"
+    mine.write_bytes(b"stale")
+    other.write_bytes(b"keep")
+    assert L.expire_stale_kernel_caches([src], key="k1") == [mine]
+    assert not mine.exists() and other.exists()
+    mine.write_bytes(b"fresh")  # numba recompiled with layout k1
+    assert L.expire_stale_kernel_caches([src], key="k1") == [] and mine.exists()
+    assert L.expire_stale_kernel_caches([src], key="k2") == [mine] and not mine.exists()
+    assert (d / L.KEY_FILE).read_text() == "mod_a=k2"
+    # this checkout's kernels were compiled with today's layout
+    for rel in L.NUMBA_MODULES:
+        f = Path(L.__file__).resolve().parents[1] / rel
+        assert f"{f.stem}={L.LAYOUT_KEY}" in (L.numba_cache_dir(f) / L.KEY_FILE).read_text().split()

@@ -11,12 +11,14 @@ shift the meaning of another; an unknown or repeated name fails at import.
 constant equals the position of its name.
 
 Numba treats these module-level ints as compile-time constants (they are plain ``int``
-globals when a kernel compiles). Note: numba's on-disk cache of a kernel is keyed on its
-own source file, so after a change to this file clear the ``__pycache__`` of the modules
-that use it (or touch them) before timing or testing.
+globals when a kernel compiles); the cache guard at the end of this file makes numba
+recompile the kernels when the layout changes.
 """
 
 from __future__ import annotations
+
+import zlib
+from pathlib import Path
 
 
 def _positions(names: list[str]) -> dict[str, int]:
@@ -253,3 +255,56 @@ K_CLAMP = _KI["clamped_lookups"]
 K_VLIM = _KI["power_limit_overruns"]
 K_ILIM = _KI["current_beyond_max_power"]
 N_K = len(COUNTERS)
+
+# ----------------------------------------------------------------- numba cache guard
+# numba freezes these constants into every compiled kernel, but keys its on-disk cache on the
+# content of the kernel's OWN source file: after a change of this file, a kernel module that
+# did not change would load a cache compiled with the old positions (a silent shift). So the
+# layout carries a key, and each numba cache directory a note of the key its caches were
+# built with; when they differ, the cache indexes of the modules that compile these constants
+# are removed and numba compiles them afresh (once). tests/test_layout.py checks that the list
+# names every such module.
+NUMBA_MODULES = ("sim/kernel.py", "components/battery.py", "components/drive.py", "control/driver.py",
+                 "control/vcu.py")
+LAYOUT_KEY = f"{zlib.crc32(repr((_P, _AXLE, CHANNEL_NAMES, ENERGY_NAMES, COUNTERS, CHARGE_CHANNEL_NAMES)).encode()):08x}"
+KEY_FILE = "bevtarget_layout.key"
+
+
+def numba_cache_dir(py_file: Path) -> Path | None:
+    """The directory where numba caches the functions of ``py_file`` (its own locator rules)."""
+    from numba.core.caching import CacheImpl
+
+    for cls in CacheImpl._locator_classes:
+        loc = cls.from_function(_positions, str(py_file))  # the function only lends a line number
+        if loc is not None:
+            return Path(loc.get_cache_path())
+    return None
+
+
+def expire_stale_kernel_caches(files: list[Path], key: str = LAYOUT_KEY) -> list[Path]:
+    """Remove the numba cache indexes of ``files`` whose cache directory was built with another key.
+
+    Returns the index files removed. Cache directories that cannot be found or written are
+    left as they are (a read-only install keeps the caches it was built with).
+    """
+    removed: list[Path] = []
+    try:
+        for f in files:
+            d = numba_cache_dir(f) if f.exists() else None
+            if d is None:
+                continue
+            note = d / KEY_FILE
+            known = note.read_text(encoding="utf-8").split() if note.exists() else []
+            if f"{f.stem}={key}" in known:
+                continue
+            for idx in d.glob(f"{f.stem}.*.nbi"):
+                idx.unlink(missing_ok=True)
+                removed.append(idx)
+            note.write_text(" ".join([k for k in known if not k.startswith(f"{f.stem}=")] + [f"{f.stem}={key}"]),
+                            encoding="utf-8")
+    except (OSError, ImportError, AttributeError):
+        pass
+    return removed
+
+
+expire_stale_kernel_caches([Path(__file__).resolve().parents[1] / m for m in NUMBA_MODULES])
