@@ -155,7 +155,7 @@ def compile_vehicle(v: Vehicle) -> CompiledVehicle:
     pr, mr = _axle_params(v, v.rear)
     inertia = 0.0
     for ax, vals in ((v.front, pf), (v.rear, pr)):
-        r = vals[L.A_R]  # position of r_wheel_m in the axle block
+        r = vals[L.A_R]
         inertia += 2 * b.wheel_inertia_kgm2 / r**2
         if ax.drive is not None:
             inertia += ax.drive.motor_count * ax.drive.motor.rotor_inertia_kgm2 * ax.drive.transmission.ratio**2 / r**2
