@@ -82,15 +82,15 @@ def _exec_edited(src: str, where: Path) -> dict:
 
 
 def test_inserting_a_name_in_the_middle_moves_every_constant_with_its_name(tmp_path: Path) -> None:
-    # insert a new parameter before "n_series" (and a channel before "soc"): execute the edited
+    # insert a new parameter before "n_series" (and an energy term before "auxiliaries"): execute the edited
     # module and check every constant again against the edited lists
     src = SOURCE.replace('"n_series", "n_parallel",', '"new_param_x", "n_series", "n_parallel",', 1)
-    src = src.replace('("soc", "SoC [-]"),', '("new_channel_y", "New [-]"), ("soc", "SoC [-]"),', 1)
-    assert src.count("new_param_x") == 1 and src.count("new_channel_y") == 1
+    src = src.replace('"grade", "auxiliaries",', '"grade", "new_energy_y", "auxiliaries",', 1)
+    assert src.count("new_param_x") == 1 and src.count("new_energy_y") == 1
     ns = _exec_edited(src, tmp_path)
     assert ns["LAYOUT_KEY"] != L.LAYOUT_KEY
     assert ns["NS"] == L.NS + 1 and ns["NP"] == L.NP + 1 and ns["MASS_TEST"] == L.MASS_TEST
-    assert ns["C_SOC"] == L.C_SOC + 1 and ns["C_V"] == L.C_V
+    assert ns["E_AUX"] == L.E_AUX + 1 and ns["E_KE"] == L.E_KE + 1 and ns["E_GRADE"] == L.E_GRADE
     assert ns["AX_F"] == L.AX_F + 1 and ns["N_PARAMS"] == L.N_PARAMS + 1
     edited = {"_PI": ns["_P"], "_AI": ns["_AXLE"], "_CI": ns["CHANNEL_NAMES"], "_EI": ns["ENERGY_NAMES"],
               "_KI": ns["COUNTERS"], "_QI": ns["CHARGE_CHANNEL_NAMES"]}

@@ -243,7 +243,7 @@ def test_trace_keeps_steps_and_final_state_apart(sedan):
     assert w.final("battery_power_w") == w.steps("battery_power_w")[-1]
     assert tr.final("accel_mps2") == 0.0 and tr.final("limiter") == -1.0 and (tr.steps("limiter") >= 0).all()
     frame = tr.to_frame()
-    assert len(frame) == n + 1 and list(frame.columns) == [c for c, _ in L.CHANNELS]
+    assert len(frame) == n + 1 and list(frame.columns) == L.CHANNEL_NAMES
     assert frame["distance_m"].iloc[-1] == tr.final("distance_m")
     assert len(tr.to_frame(final=False)) == n
     with pytest.raises(KeyError, match="unknown trace channel 'speed_kmh'"):

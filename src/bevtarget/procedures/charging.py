@@ -55,8 +55,7 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     for tag, dc in (("ac", 0), ("dc", 1)):
         c = _charge(cv, dc, settings)
         t, e_grid, e_chem, e_chg, e_bl = c.time_s, c.grid_j, c.chemical_j, c.charger_loss_j, c.battery_loss_j
-        tr = Trace(f"{tag} charge", c.trace, channels=tuple(L.CHARGE_CHANNEL_NAMES),
-                   labels={n: label for n, label in L.CHANNELS if n in L.CHARGE_CHANNEL_NAMES})
+        tr = Trace(f"{tag} charge", c.trace, channels=tuple(L.CHARGE_CHANNEL_NAMES))
         if tr.final("soc") < initial_soc(cv, settings.soc_to) - 1e-6:
             figures[f"charge_{tag}_5_85_min"] = None
             reasons[f"charge_{tag}_5_85_min"] = "charging stopped before 85 % (BMS charge limit reached zero)"
