@@ -33,7 +33,7 @@ from bevtarget.data.cycles import Cycle, from_arrays
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
-from bevtarget.sim.run import EnergyAudit, displayed_soc, run_cycle
+from bevtarget.sim.run import EnergyAudit, Trace, displayed_soc, run_cycle
 from bevtarget.vehicle.load import with_overrides
 
 G = 9.80665  # standard gravity [m/s²]
@@ -83,8 +83,8 @@ def _state_at(tr, i: int, frac: float = 0.0) -> State:
 
 def _cumulative(tr, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Cumulative terminal and chemical energy [Wh] at every trace row (row 0 = 0)."""
-    p_term = tr["battery_power_w"][:-1]
-    p_chem = p_term + tr["battery_loss_w"][:-1]
+    p_term = tr.steps("battery_power_w")
+    p_chem = p_term + tr.steps("battery_loss_w")
     z = np.zeros(1)
     return (np.concatenate([z, np.cumsum(p_term)]) * dt_s / 3600.0,
             np.concatenate([z, np.cumsum(p_chem)]) * dt_s / 3600.0)
@@ -102,7 +102,7 @@ def drive_cycle(cv: CompiledVehicle, cycle: Cycle, start: State, *, parts: dict[
     for pname, (a, b) in (parts or {}).items():
         split.append((pname, float(np.interp(b, t, e_term) - np.interp(a, t, e_term)),
                       float(np.interp(b, t, x) - np.interp(a, t, x))))
-    err = float(np.abs(tr["speed_mps"][:-1] - tr["speed_ref_mps"][:-1]).max() * 3.6)
+    err = float(np.abs(tr.steps("speed_mps") - tr.steps("speed_ref_mps")).max() * 3.6)
     return Segment(name or cycle.name, float(e_term[-1]), float(e_chem[-1]), r.distance_m, float(t[-1]), err,
                    _state_at(tr, tr.data.shape[0] - 1), r.audit(), tuple(split))
 
@@ -186,12 +186,12 @@ def recharge_grid_wh(cv: CompiledVehicle, soc_from: float, dt_s: float) -> tuple
     """Mains energy [Wh] of an AC recharge from absolute SoC ``soc_from`` to full, its audit, and
     whether the charge reached full."""
     p = cv.p
-    t, e_grid, e_chem, e_chg, e_bl, e_aux, tr = K.charge(p, cv.maps, 0, soc_from, p[L.SOC_MAX],
-                                                          cv.vehicle.charger.charge_temp_c, dt_s, int(48 * 3600 / dt_s))
-    terms = {"stored": e_chem / 3600, "charger_loss": e_chg / 3600, "battery_loss": e_bl / 3600,
-             "auxiliaries": e_aux / 3600}
-    full = bool(tr[-1, 1] >= p[L.SOC_MAX] - 1e-6)
-    return e_grid / 3600.0, EnergyAudit(terms, e_grid / 3600, sum(terms.values())), full
+    c = K.charge(p, cv.maps, 0, soc_from, p[L.SOC_MAX], cv.vehicle.charger.charge_temp_c, dt_s, int(48 * 3600 / dt_s))
+    terms = {"stored": c.chemical_j / 3600, "charger_loss": c.charger_loss_j / 3600,
+             "battery_loss": c.battery_loss_j / 3600, "auxiliaries": c.aux_j / 3600}
+    soc_end = Trace("recharge", c.trace, channels=tuple(L.CHARGE_CHANNEL_NAMES)).final("soc")
+    full = bool(soc_end >= p[L.SOC_MAX] - 1e-6)
+    return c.grid_j / 3600.0, EnergyAudit(terms, c.grid_j / 3600, sum(terms.values())), full
 
 
 def start_state(cv: CompiledVehicle) -> State:
