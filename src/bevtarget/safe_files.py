@@ -393,7 +393,7 @@ def _sheet_names(zf: zipfile.ZipFile) -> dict[str, str]:
 def _scan_sheet(fh: IO[bytes], sheet: str, source: str, problems: list[str]) -> None:
     """Dimension, cell positions and formulas of one worksheet, streamed."""
     formula_cells: list[str] = []
-    for event, el in ElementTree.iterparse(fh, events=("end",)):
+    for _event, el in ElementTree.iterparse(fh, events=("end",)):
         tag = _local(el.tag)
         if tag == "dimension":
             ref = el.get("ref", "")
@@ -450,7 +450,7 @@ def _iter_xml_parts(zf: zipfile.ZipFile, infos: list[zipfile.ZipInfo]) -> Iterat
         yield info, zf.read(info)
 
 
-def check_xlsx(path_or_data: str | Path | bytes, source: str | None = None) -> None:
+def check_xlsx(path_or_data: str | Path | bytes, source: str | None = None) -> bytes:
     """Refuse an Excel workbook that is not safe to hand to an XML parser (see the module docstring).
 
     Parameters
@@ -459,6 +459,11 @@ def check_xlsx(path_or_data: str | Path | bytes, source: str | None = None) -> N
         The workbook file (a regular file of at most :data:`MAX_XLSX_BYTES`) or its bytes.
     source : str, optional
         Name used in the messages (default: the path).
+
+    Returns
+    -------
+    bytes
+        The workbook's bytes, checked (read once: open these, not the file again).
     """
     import io
 
@@ -497,3 +502,4 @@ def check_xlsx(path_or_data: str | Path | bytes, source: str | None = None) -> N
                           "is it a .xlsx file saved by Excel or bevtarget?"]) from None
     if problems:
         raise InputError(problems)
+    return data

@@ -18,9 +18,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import safe_files
 from bevtarget.catalog.schema import (
     KIND_MODELS,
     KIND_PREFIX,
@@ -222,13 +222,14 @@ def _validation_lines(err: ValidationError, fname: str, model: type[BaseModel]) 
     return format_validation_error(err, fname, model)
 
 
+def _read_yaml_bytes(path: Path) -> tuple[bytes, Any]:
+    """(bytes, data) of a catalog YAML file (regular file, size, UTF-8, duplicate keys, depth, aliases)."""
+    raw = safe_files.read_bytes(path, max_bytes=safe_files.MAX_TEXT_BYTES, what="catalog YAML file")
+    return raw, safe_files.load_yaml(safe_files.decode_text(raw, str(path)), str(path))
+
+
 def _read_yaml(path: Path) -> Any:
-    try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError([f"{path}: cannot read file ({exc.strerror})"]) from None
-    except yaml.YAMLError as exc:
-        raise InputError([f"{path}: not valid YAML: {exc}"]) from None
+    return _read_yaml_bytes(path)[1]
 
 
 def _collect_files(roots: Sequence[Path]) -> dict[tuple[str, str], Path]:
@@ -306,8 +307,8 @@ def _load(root: Path, extra: tuple[Path, ...]) -> Catalog:
     info = None
     digest = hashlib.sha256()
     if info_path.is_file():
-        raw = _read_yaml(info_path)
-        digest.update(b"catalog.yaml\0" + info_path.read_bytes())
+        data, raw = _read_yaml_bytes(info_path)
+        digest.update(b"catalog.yaml\0" + data)
         try:
             info = CatalogInfo.model_validate(raw or {})
         except ValidationError as err:
@@ -318,9 +319,10 @@ def _load(root: Path, extra: tuple[Path, ...]) -> Catalog:
     entries: dict[str, dict[Any, Any]] = {k: {} for k in KIND_MODELS}
     where: dict[str, str] = {}
     for (kind, stem), path in sorted(files.items()):
-        digest.update(f"{kind}/{path.name}\0".encode() + path.read_bytes())
         try:
-            entry = parse_entry(kind, _read_yaml(path), str(path), stem)
+            data, raw = _read_yaml_bytes(path)
+            digest.update(f"{kind}/{path.name}\0".encode() + data)
+            entry = parse_entry(kind, raw, str(path), stem)
         except InputError as exc:
             problems += exc.problems
             continue

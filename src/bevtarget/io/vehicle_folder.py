@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import io
 import json
 import math
 import os
@@ -57,10 +58,12 @@ import tempfile
 import types
 import typing
 import zipfile
+import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 from openpyxl import Workbook, load_workbook
 from openpyxl.styles import Alignment, Font, PatternFill
@@ -68,6 +71,7 @@ from openpyxl.utils import get_column_letter
 from openpyxl.utils.exceptions import InvalidFileException
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import safe_files
 from bevtarget.components import maps as gen
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
@@ -530,11 +534,21 @@ class _Problems:
 
 
 def _open(path: Path) -> Any:
+    """The workbook at ``path``, after the zip, XML and size checks of ``safe_files.check_xlsx``."""
+    data = safe_files.check_xlsx(path, path.name)
     try:
-        return load_workbook(path, data_only=True)
-    except (InvalidFileException, zipfile.BadZipFile, KeyError, OSError, ValueError, TypeError) as exc:
-        raise InputError([f"{path.name}: cannot be read as an Excel workbook ({type(exc).__name__}: {exc}); "
+        wb = load_workbook(io.BytesIO(data), data_only=True)
+    except (InvalidFileException, zipfile.BadZipFile, KeyError, OSError, ValueError, TypeError, EOFError,
+            ElementTree.ParseError, zlib.error) as exc:
+        msg = " ".join(str(exc).split())[:200]
+        raise InputError([f"{path.name}: cannot be read as an Excel workbook ({type(exc).__name__}: {msg}); "
                           f"is it a .xlsx file saved by Excel or bevtarget?"]) from None
+    for ws in wb.worksheets:
+        if ws.max_row > safe_files.MAX_SHEET_ROWS or ws.max_column > safe_files.MAX_SHEET_COLUMNS:
+            raise InputError([f"{path.name}, sheet {ws.title}: uses {ws.max_row} rows x {ws.max_column} columns, more "
+                              f"than the {safe_files.MAX_SHEET_ROWS} x {safe_files.MAX_SHEET_COLUMNS} a vehicle "
+                              "workbook may use"])
+    return wb
 
 
 def _exact_values(wb: Any) -> dict[tuple[str, str], float]:
@@ -568,10 +582,10 @@ def _convert(value: Any, kind: str, choices: tuple[Any, ...]) -> tuple[Any, str 
         if isinstance(value, bool):
             return None, f"{value!r} is not a number"
         if isinstance(value, str):
-            try:
-                value = float(value.strip().replace(",", "."))
-            except ValueError:
-                return None, f"'{value}' is not a number"
+            problem = safe_files.number_problem(value)
+            if problem:
+                return None, problem
+            value = float(value.strip())
         if not isinstance(value, int | float):
             return None, f"{value!r} is not a number"
         if not math.isfinite(float(value)):
@@ -764,7 +778,7 @@ def _vehicle_book(folder: Path, problems: _Problems, data: dict[str, Any], sourc
         raise InputError([f"{file}, sheet contents, cell B1: expected '{FORMAT_NAME}', got {wc['B1'].value!r}; "
                           "not a bevtarget vehicle folder"])
     ver = wc["B2"].value
-    if not isinstance(ver, int) or ver > FORMAT_VERSION:
+    if not isinstance(ver, int) or isinstance(ver, bool) or ver > FORMAT_VERSION:
         raise InputError([f"{file}, sheet contents, cell B2: format version {ver!r} is not supported "
                           f"(this bevtarget reads up to {FORMAT_VERSION})"])
     contents: dict[str, str] = {}

@@ -39,6 +39,7 @@ from typing import Any
 import pandas as pd
 
 import bevtarget
+from bevtarget import safe_files
 from bevtarget.errors import InputError
 from bevtarget.targeting.priorities import DIMENSIONS, Priorities, PriorityResult, apply_priorities
 from bevtarget.targeting.targets import (
@@ -250,9 +251,11 @@ class Study:
     def _from_twin(cls, path: Path) -> Study:
         twin = path / TWIN
         try:
-            data = json.loads(twin.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
-            raise InputError([f"{twin}: cannot be read as a study file ({exc})"]) from None
+            data = safe_files.load_json(safe_files.read_text(twin, max_bytes=safe_files.MAX_JSON_BYTES,
+                                                             what="study file"), str(twin))
+        except InputError as exc:
+            raise InputError([f"{twin}: cannot be read as a study file ({p.removeprefix(str(twin)).lstrip(':, ')})"
+                              for p in exc.problems]) from None
         if not isinstance(data, dict) or data.get("format") != FORMAT_NAME:
             raise InputError([f"{twin}: not a bevtarget study file (format {data.get('format') if isinstance(data, dict) else None!r})"])
         if int(data.get("version", 0)) > FORMAT_VERSION:

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from bevtarget import safe_files
 from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
 from bevtarget.components.tire import radius_from_size
 from bevtarget.errors import InputError
@@ -236,10 +237,10 @@ def _parse_cell(path: str, row_no: int, key: str, column: str, text: str) -> Any
             hint = f"; did you mean '{close[0]}'?" if close else ""
             raise InputError([f"{where}: '{text}' is not one of {', '.join(allowed)}{hint}"])
         return text
-    try:
-        val = float(text)
-    except ValueError:
-        raise InputError([f"{where}: '{text}' is not a number"]) from None
+    problem = safe_files.number_problem(text)
+    if problem:
+        raise InputError([f"{where}: {problem}"])
+    val = float(text)
     lo, hi = allowed
     if kind == "int":
         if val != int(val) or (column == "voltage_class_v" and int(val) not in (400, 800)):
@@ -258,10 +259,7 @@ def load_real_cars(path: str | Path | None = None) -> list[CarSpec]:
     ``src_powertrain``, ``src_battery``, ``src_wltp``, ``src_performance``).
     """
     p = Path(path) if path is not None else data_path()
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError([f"{p}: cannot read file ({exc.strerror})"]) from None
+    text = safe_files.read_text(p, max_bytes=safe_files.MAX_CSV_BYTES, what="real-car CSV file")
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     reader = csv.DictReader(lines)
     header = reader.fieldnames or []

@@ -10,7 +10,6 @@ the allowed range or type, and for unknown keys the closest valid key.
 from __future__ import annotations
 
 import difflib
-import tomllib
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -19,6 +18,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import safe_files
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
 from bevtarget.vehicle.schema import Vehicle
@@ -114,10 +114,11 @@ def read_map_csv(path: Path, kind: type, where: str) -> dict[str, Any]:
     """
     import csv
 
+    text = safe_files.read_text(path, max_bytes=safe_files.MAX_CSV_BYTES, what=f"CSV map file ({where})")
     try:
-        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
-    except OSError as exc:
-        raise InputError([f"{where}: cannot read map file {path} ({exc.strerror})"]) from None
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as exc:
+        raise InputError([f"{path}: not a valid CSV file ({exc})"]) from None
     rows = [r for r in rows if r and any(c.strip() for c in r)]
     want = 2 if kind is Map1D else 3
     if not rows or len(rows[0]) != want:
@@ -126,17 +127,21 @@ def read_map_csv(path: Path, kind: type, where: str) -> dict[str, Any]:
     header = [h.strip() for h in rows[0]]
     vals = []
     for i, r in enumerate(rows[1:], start=2):
-        try:
-            vals.append([float(c) for c in r])
-        except ValueError:
-            raise InputError([f"{path}, line {i}: every value must be a number (got {r})"]) from None
         if len(r) != want:
-            raise InputError([f"{path}, line {i}: expected {want} values, got {len(r)}"])
+            raise InputError([f"{path}, line {i}: expected {want} values, got {len(r)}"
+                              + (" (a comma inside a number? write 1200, not 1,200)" if len(r) > want else "")])
+        for j, c in enumerate(r, 1):
+            problem = safe_files.number_problem(c)
+            if problem:
+                raise InputError([f"{path}, line {i}: every value must be a number (column {j}: {problem})"])
+        vals.append([float(c) for c in r])
     if kind is Map1D:
         return {"x_name": header[0], "y_name": header[1], "x": [v[0] for v in vals], "y": [v[1] for v in vals]}
     xs = sorted({v[0] for v in vals})
     ys = sorted({v[1] for v in vals})
     grid = {(v[0], v[1]): v[2] for v in vals}
+    if len(grid) != len(vals):
+        raise InputError([f"{path}: {len(vals) - len(grid)} grid point(s) are given twice; give each point once"])
     if len(grid) != len(xs) * len(ys):
         raise InputError([f"{path}: the grid is incomplete: {len(grid)} points for {len(xs)} x {len(ys)} axis values"])
     return {"x_name": header[0], "y_name": header[1], "z_name": header[2], "x": xs, "y": ys,
@@ -156,7 +161,7 @@ def resolve_map_files(data: Any, model: type[BaseModel], base_dir: Path, path: s
         where = f"{path}{name}"
         map_kinds = [k for k in kinds if k in (Map1D, Map2D)]
         if map_kinds and isinstance(val, str):
-            p = (base_dir / val).resolve()
+            p = safe_files.confined_path(base_dir, val, where, "map file")
             if p.suffix.lower() != ".csv":
                 raise InputError([f"{where}: a map file must be a .csv (got '{val}')"])
             out[name] = read_map_csv(p, map_kinds[0], where)
@@ -177,19 +182,10 @@ def parse_vehicle(data: Any, source: str) -> Vehicle:
 
 
 def read_mapping(path: Path) -> Any:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError([f"{path}: cannot read file ({exc.strerror})"]) from None
-    suffix = path.suffix.lower()
-    try:
-        if suffix in (".yaml", ".yml"):
-            return yaml.safe_load(text)
-        if suffix == ".toml":
-            return tomllib.loads(text)
-    except (yaml.YAMLError, tomllib.TOMLDecodeError) as exc:
-        raise InputError([f"{path}: not valid {suffix[1:].upper()}: {exc}"]) from None
-    raise InputError([f"{path}: unsupported file type '{suffix}' (use .yaml, .yml or .toml)"])
+    """The data of a vehicle file (size, UTF-8, duplicate-key, depth and alias limits: ``bevtarget.safe_files``)."""
+    if path.suffix.lower() not in (".yaml", ".yml", ".toml"):
+        raise InputError([f"{path}: unsupported file type '{path.suffix.lower()}' (use .yaml, .yml or .toml)"])
+    return safe_files.read_mapping_file(path)
 
 
 def load_vehicle(ref: str | Path | Vehicle) -> Vehicle:

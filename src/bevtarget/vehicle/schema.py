@@ -11,16 +11,89 @@ unit-suffixed axes.
 
 from __future__ import annotations
 
-from typing import Literal
+import types
+import typing
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
 
 
+def _takes_bool(annotation: Any) -> bool:
+    """Whether a field's type admits true/false (``bool``, ``bool | None``, ``Any``)."""
+    if annotation is bool or annotation is Any:
+        return True
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return any(_takes_bool(a) for a in typing.get_args(annotation))
+    return False
+
+
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    """Base of every schema record: unknown keys refused, frozen, strict about numbers.
+
+    Numbers must be finite (no NaN, no inf: ``allow_inf_nan=False``) and a boolean is not a
+    number: pydantic would read ``drag_coefficient: true`` as 1.0 and ``cells_parallel: true``
+    as 1; here it is an error. Integers are accepted where a float is expected.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _bool_is_not_a_number(cls, v: Any, info: ValidationInfo) -> Any:
+        if isinstance(v, bool) and info.field_name is not None:
+            f = cls.model_fields.get(info.field_name)
+            if f is not None and not _takes_bool(f.annotation):
+                raise PydanticCustomError("bool_not_number", "a number is expected, not true/false")
+        return v
+
+
+def _map_within(m: Map1D | Map2D | None, field: str, lo: float, hi: float, *, lo_open: bool = False,
+                hi_open: bool = False) -> Map1D | Map2D | None:
+    """Refuse a map with a value outside [lo, hi] (or the open bounds), naming the first such point."""
+    if m is None:
+        return m
+    bad = None
+    if isinstance(m, Map2D):
+        for i, row in enumerate(m.z):
+            for j, v in enumerate(row):
+                if (v <= lo if lo_open else v < lo) or (v >= hi if hi_open else v > hi):
+                    bad = (v, f"{m.x_name} = {m.x[i]:g}, {m.y_name} = {m.y[j]:g}")
+                    break
+            if bad:
+                break
+    else:
+        for x, v in zip(m.x, m.y, strict=True):
+            if (v <= lo if lo_open else v < lo) or (v >= hi if hi_open else v > hi):
+                bad = (v, f"{m.x_name} = {x:g}")
+                break
+    if bad is not None:
+        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+        raise PydanticCustomError("map_value", "{text}", {
+            "text": f"{field}: value {bad[0]:g} at {bad[1]} is outside the allowed {rng}"})
+    return m
+
+
+# Bounds of a cell's specific energy and power (cell level: capacity x nominal voltage / mass).
+# Series-production EV cells reach about 250-300 Wh/kg (the catalog's LG M50 class 21700:
+# 5.0 Ah x 3.63 V / 69 g = 263 Wh/kg); the highest announced figures are ~500 Wh/kg
+# (silicon-anode and "condensed" sample cells, Amprius and CATL announcements of 2023).
+# 550 Wh/kg keeps a margin above all of them; 20 Wh/kg is below lead-acid (~30-40 Wh/kg),
+# i.e. below any traction battery.
+MAX_CELL_SPECIFIC_ENERGY_WH_PER_KG = 550.0
+MIN_CELL_SPECIFIC_ENERGY_WH_PER_KG = 20.0
+# Pulse power (pulse current x nominal voltage / mass): the catalog's high-power cell (Molicel
+# P42A, 45 A x 3.6 V / 70 g) gives 2.3 kW/kg; HEV and motorsport power cells are published at
+# up to about 10 kW/kg for short pulses. 25 kW/kg leaves a wide margin.
+MAX_CELL_SPECIFIC_POWER_W_PER_KG = 25000.0
+# A measured OCV curve may leave the datasheet window by the usual tolerance of the charge
+# voltage (datasheets state e.g. 4.20 +- 0.05 V), not more.
+OCV_WINDOW_TOLERANCE_V = 0.05
+_CURRENT_BOUND = ("at most 10 000 A (large prismatic cells: 300 Ah at a few C); "
+                  "also bounded by the specific power (current x nominal voltage / mass <= 25 kW/kg)")
 
 
 # --------------------------------------------------------------------------- body
@@ -51,7 +124,7 @@ class SlipCurve(Strict):
 
 
 class Tire(Strict):
-    size: str = Field(description="ISO/ETRTO code such as 225/45R18")
+    size: str = Field(max_length=40, description="ISO/ETRTO code such as 225/45R18")
     rolling_radius_m: float | None = Field(None, gt=0.15, lt=0.7, description="override of the radius derived from size")
     rolling_resistance_kg_per_t: float = Field(gt=2, lt=30, description="rolling resistance coefficient, kg of force per tonne")
     friction_coefficient: float = Field(gt=0.1, lt=2.0, description="peak longitudinal friction mu [-]")
@@ -60,22 +133,31 @@ class Tire(Strict):
 
 # --------------------------------------------------------------------------- drive unit
 class Motor(Strict):
-    name: str = "motor"
+    name: str = Field("motor", max_length=200)
     peak_torque_nm: float = Field(gt=1, le=5000)
     peak_power_w: float = Field(gt=1000, le=2e6)
     max_speed_rpm: float = Field(gt=1000, le=40000)
-    continuous_power_w: float | None = Field(None, gt=0, description="for the thermal model; default 50 % of peak")
+    continuous_power_w: float | None = Field(None, gt=0, le=2e6, description="for the thermal model; default 50 % of peak; "
+                                             "at most 2 MW, the bound of peak_power_w")
     peak_efficiency: float = Field(0.96, gt=0.7, lt=0.995, description="used to generate the loss map when none is given")
     no_load_loss_fraction: float = Field(0.004, ge=0, le=0.05, description="spin loss at base speed, zero torque, / peak power (map generation)")
-    loss_map: Map2D | None = Field(None, description="x=speed_rpm, y=torque_nm (>=0, mirrored for regen), z=loss_w")
+    loss_map: Map2D | None = Field(None, description="x=speed_rpm, y=torque_nm (>=0, mirrored for regen), z=loss_w; "
+                                   "losses >= 0 and <= 2 MW (the peak power bound)")
     regen_torque_fraction: float = Field(1.0, ge=0, le=1.0, description="generating envelope / motoring envelope")
     mass_kg: float = Field(gt=1, le=500)
-    heat_capacity_j_per_k: float | None = Field(None, gt=0, description="default: 180 J/K per kg (active part ~40 % of the mass at 450 J/(kg K))")
-    thermal_resistance_k_per_w: float | None = Field(None, gt=0, description="winding to coolant; default from continuous power")
+    heat_capacity_j_per_k: float | None = Field(None, gt=0, le=1e6, description="default: 180 J/K per kg (active part ~40 % of the mass at 450 J/(kg K)); "
+                                                "at most 1 MJ/K: 500 kg (the mass bound) at 2000 J/(kg K), above any metal or coolant")
+    thermal_resistance_k_per_w: float | None = Field(None, gt=0, le=10, description="winding to coolant; default from continuous power; "
+                                                     "at most 10 K/W (traction motors: ~0.005-0.1 K/W)")
     derate_start_c: float = Field(150.0, gt=40, lt=250, description="winding temperature where torque derating begins")
     derate_end_c: float = Field(180.0, gt=40, lt=260, description="temperature at which torque reaches derate_min_fraction")
     derate_min_fraction: float = Field(0.3, ge=0, le=1)
     rotor_inertia_kgm2: float = Field(0.03, ge=0, le=2)
+
+    @field_validator("loss_map")
+    @classmethod
+    def _losses(cls, m: Map2D | None) -> Map2D | None:
+        return _map_within(m, "loss_map", 0.0, 2e6)
 
     @model_validator(mode="after")
     def _check(self) -> Motor:
@@ -90,14 +172,19 @@ class Motor(Strict):
 
 
 class Inverter(Strict):
-    name: str = "inverter"
+    name: str = Field("inverter", max_length=200)
     peak_efficiency: float = Field(0.98, gt=0.8, lt=0.999, description="efficiency at the rated point (peak torque, base speed), map generation")
-    efficiency_map: Map2D | None = Field(None, description="x=speed_rpm, y=torque_nm (>=0), z=efficiency [-]")
+    efficiency_map: Map2D | None = Field(None, description="x=speed_rpm, y=torque_nm (>=0), z=efficiency [-] in (0, 1]")
     mass_kg: float = Field(10.0, ge=0, le=200)
+
+    @field_validator("efficiency_map")
+    @classmethod
+    def _efficiencies(cls, m: Map2D | None) -> Map2D | None:
+        return _map_within(m, "efficiency_map", 0.0, 1.0, lo_open=True)
 
 
 class Transmission(Strict):
-    name: str = "transmission"
+    name: str = Field("transmission", max_length=200)
     ratio: float = Field(gt=1.0, lt=30.0, description="motor speed / wheel speed")
     efficiency: float = Field(0.975, gt=0.8, le=1.0, description="torque efficiency of the meshes")
     drag_torque_nm: float = Field(0.3, ge=0, le=20, description="spin loss referred to the input shaft")
@@ -121,30 +208,51 @@ class Axle(Strict):
 
 # --------------------------------------------------------------------------- battery
 class Cell(Strict):
-    name: str = "cell"
+    name: str = Field("cell", max_length=200)
     capacity_ah: float = Field(gt=0.1, le=500)
     nominal_voltage_v: float = Field(gt=1.0, lt=5.0)
     min_voltage_v: float = Field(gt=1.0, lt=5.0)
     max_voltage_v: float = Field(gt=1.0, lt=5.0)
-    max_continuous_discharge_a: float = Field(gt=0)
-    max_pulse_discharge_a: float = Field(gt=0)
-    max_continuous_charge_a: float = Field(gt=0)
-    max_pulse_charge_a: float = Field(gt=0)
+    max_continuous_discharge_a: float = Field(gt=0, le=10000, description=_CURRENT_BOUND)
+    max_pulse_discharge_a: float = Field(gt=0, le=10000, description=_CURRENT_BOUND)
+    max_continuous_charge_a: float = Field(gt=0, le=10000, description=_CURRENT_BOUND)
+    max_pulse_charge_a: float = Field(gt=0, le=10000, description=_CURRENT_BOUND)
     pulse_duration_s: float = Field(10.0, gt=0, le=600)
     mass_kg: float = Field(gt=0.005, le=10)
     specific_heat_j_per_kgk: float = Field(1000.0, gt=100, lt=3000)
     dc_resistance_ohm: float = Field(gt=1e-5, lt=1.0, description="R0 at 25 °C, 50 % SoC (datasheet AC/DC IR)")
-    ocv: Map1D | None = Field(None, description="x=soc [0..1], y=ocv_v; default: generic NMC curve scaled to the voltage window")
-    r0: Map2D | None = Field(None, description="x=soc, y=temp_c, z=r0_ohm; default generated from dc_resistance_ohm")
-    r1: Map2D | None = None
-    tau1: Map2D | None = Field(None, description="z=tau1_s")
-    r2: Map2D | None = None
-    tau2: Map2D | None = None
+    ocv: Map1D | None = Field(None, description="x=soc [0..1], y=ocv_v strictly increasing, inside min_voltage_v..max_voltage_v; "
+                                "default: generic NMC curve scaled to the voltage window")
+    r0: Map2D | None = Field(None, description="x=soc, y=temp_c, z=r0_ohm > 0 and < 1 Ω; default generated from dc_resistance_ohm")
+    r1: Map2D | None = Field(None, description="z=r1_ohm >= 0 and < 1 Ω")
+    tau1: Map2D | None = Field(None, description="z=tau1_s > 0 and <= 1e5 s")
+    r2: Map2D | None = Field(None, description="z=r2_ohm >= 0 and < 1 Ω")
+    tau2: Map2D | None = Field(None, description="z=tau2_s > 0 and <= 1e5 s")
     r1_fraction: float = Field(0.6, ge=0, le=5, description="default R1 = r1_fraction x R0")
     tau1_s: float = Field(20.0, gt=0.01, le=3600)
     temp_min_c: float = Field(-20.0, ge=-40, le=20)
     temp_derate_c: float = Field(50.0, ge=20, le=70, description="current derating starts")
     temp_max_c: float = Field(60.0, ge=25, le=80, description="current limit reaches zero")
+
+    @field_validator("r0")
+    @classmethod
+    def _r0(cls, m: Map2D | None) -> Map2D | None:
+        return _map_within(m, "r0", 0.0, 1.0, lo_open=True, hi_open=True)
+
+    @field_validator("r1", "r2")
+    @classmethod
+    def _r12(cls, m: Map2D | None, info: ValidationInfo) -> Map2D | None:
+        return _map_within(m, str(info.field_name), 0.0, 1.0, hi_open=True)
+
+    @field_validator("tau1", "tau2")
+    @classmethod
+    def _taus(cls, m: Map2D | None, info: ValidationInfo) -> Map2D | None:
+        return _map_within(m, str(info.field_name), 0.0, 1e5, lo_open=True)
+
+    @property
+    def specific_energy_wh_per_kg(self) -> float:
+        """capacity_ah x nominal_voltage_v / mass_kg [Wh/kg]."""
+        return self.capacity_ah * self.nominal_voltage_v / self.mass_kg
 
     @model_validator(mode="after")
     def _check(self) -> Cell:
@@ -156,6 +264,28 @@ class Cell(Strict):
             raise ValueError("max_pulse_charge_a must be >= max_continuous_charge_a")
         if self.temp_max_c <= self.temp_derate_c:
             raise ValueError("temp_max_c must be above temp_derate_c")
+        e = self.specific_energy_wh_per_kg
+        if not MIN_CELL_SPECIFIC_ENERGY_WH_PER_KG <= e <= MAX_CELL_SPECIFIC_ENERGY_WH_PER_KG:
+            raise ValueError(
+                f"specific energy capacity_ah x nominal_voltage_v / mass_kg = {self.capacity_ah:g} Ah x "
+                f"{self.nominal_voltage_v:g} V / {self.mass_kg:g} kg = {e:.0f} Wh/kg is outside the "
+                f"{MIN_CELL_SPECIFIC_ENERGY_WH_PER_KG:.0f}-{MAX_CELL_SPECIFIC_ENERGY_WH_PER_KG:.0f} Wh/kg of real "
+                "lithium-ion cells (best published ~300 Wh/kg in production, ~500 Wh/kg as samples)")
+        for name in ("max_pulse_discharge_a", "max_pulse_charge_a"):
+            p = getattr(self, name) * self.nominal_voltage_v / self.mass_kg
+            if p > MAX_CELL_SPECIFIC_POWER_W_PER_KG:
+                raise ValueError(
+                    f"specific power {name} x nominal_voltage_v / mass_kg = {p / 1000:.1f} kW/kg is above the "
+                    f"{MAX_CELL_SPECIFIC_POWER_W_PER_KG / 1000:.0f} kW/kg bound (high-power cells: up to ~10 kW/kg)")
+        if self.ocv is not None:
+            ys = self.ocv.y
+            if any(not b > a for a, b in zip(ys, ys[1:], strict=False)):
+                raise ValueError("ocv: the voltages must increase strictly with the state of charge")
+            tol = OCV_WINDOW_TOLERANCE_V
+            if ys[0] < self.min_voltage_v - tol or ys[-1] > self.max_voltage_v + tol:
+                raise ValueError(
+                    f"ocv: {ys[0]:g}-{ys[-1]:g} V leaves the cell's window min_voltage_v..max_voltage_v = "
+                    f"{self.min_voltage_v:g}-{self.max_voltage_v:g} V by more than {tol:g} V")
         if self.ocv is None:
             mean_u = sum((OCV_SHAPE[i] + OCV_SHAPE[i + 1]) / 2 * (OCV_SOC[i + 1] - OCV_SOC[i])
                          for i in range(len(OCV_SOC) - 1))
@@ -195,8 +325,14 @@ class Charger(Strict):
     ac_efficiency: float = Field(0.92, gt=0.5, le=1.0)
     dc_power_max_w: float = Field(150000.0, gt=1000, le=1e6, description="charging station limit (vehicle inlet)")
     dc_efficiency: float = Field(0.985, gt=0.5, le=1.0, description="inlet to battery (cables, contactors)")
-    dc_power_curve: Map1D | None = Field(None, description="x=soc, y=power_w: vehicle's DC acceptance curve")
+    dc_power_curve: Map1D | None = Field(None, description="x=soc, y=power_w: vehicle's DC acceptance curve, "
+                                         "power >= 0 and <= 1 MW (the dc_power_max_w bound)")
     charge_temp_c: float = Field(25.0, ge=-20, le=50, description="ambient and initial pack temperature for charging")
+
+    @field_validator("dc_power_curve")
+    @classmethod
+    def _powers(cls, m: Map1D | None) -> Map1D | None:
+        return _map_within(m, "dc_power_curve", 0.0, 1e6)
 
 
 class Thermal(Strict):
@@ -227,7 +363,7 @@ class Control(Strict):
 
 class Vehicle(Strict):
     name: str = Field(min_length=1, max_length=120)
-    description: str = ""
+    description: str = Field("", max_length=20000)
     sources: dict[str, str] = Field(default_factory=dict, description="field path -> where its value comes from")
     body: Body
     front: Axle
@@ -242,4 +378,10 @@ class Vehicle(Strict):
     def _check(self) -> Vehicle:
         if self.front.drive is None and self.rear.drive is None:
             raise ValueError("at least one axle needs a drive unit (front.drive or rear.drive)")
+        cell, pack = self.battery.cell, self.battery.pack
+        pack_mass_kg = pack.cells_series * pack.cells_parallel * cell.mass_kg * (1 + pack.overhead_mass_fraction)
+        if pack_mass_kg >= self.body.curb_mass_kg:
+            raise ValueError(
+                f"the battery pack alone weighs {pack_mass_kg:.0f} kg (cells_series x cells_parallel x cell mass_kg x "
+                f"(1 + overhead_mass_fraction)), not less than the whole car's curb_mass_kg {self.body.curb_mass_kg:g} kg")
         return self
