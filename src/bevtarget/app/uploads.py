@@ -24,12 +24,12 @@ import io
 import shutil
 import tempfile
 import zipfile
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
-import yaml
-
+from bevtarget import safe_files
 from bevtarget.errors import InputError
 from bevtarget.vehicle.schema import Vehicle
 
@@ -108,6 +108,10 @@ def _unzip(up: Upload) -> dict[str, bytes]:
         if len(infos) > MAX_ZIP_MEMBERS:
             raise InputError([f"{name}: holds {len(infos)} files; a vehicle folder has about 10 "
                               f"(at most {MAX_ZIP_MEMBERS} accepted)"])
+        for i in infos:
+            if i.file_size > safe_files.MAX_XLSX_BYTES:
+                raise InputError([f"{name}: {_base_name(i.filename)} unpacks to {i.file_size / 1024 / 1024:.0f} MB, "
+                                  f"more than the {safe_files.MAX_XLSX_BYTES // 1024 // 1024} MB allowed per file"])
         total = sum(i.file_size for i in infos)
         if total > MAX_UNZIPPED_BYTES:
             raise InputError([f"{name}: unpacks to {total / 1024 / 1024:.0f} MB, more than the "
@@ -125,7 +129,8 @@ def _unzip(up: Upload) -> dict[str, bytes]:
                 continue
             try:
                 data = zf.read(info)
-            except (zipfile.BadZipFile, OSError, RuntimeError) as exc:  # CRC error, encrypted member
+            except (zipfile.BadZipFile, OSError, RuntimeError, EOFError, zlib.error,
+                    NotImplementedError) as exc:  # CRC error, encrypted member, unknown compression
                 problems.append(f"{name}: {base} cannot be unpacked ({exc})")
                 continue
             out[base] = data
@@ -147,6 +152,11 @@ def _check_names(books: dict[str, bytes], source: str) -> None:
     for b, data in books.items():
         if not data.startswith(ZIP_MAGIC):
             problems.append(f"{source}: {b} is not an Excel workbook (damaged or another file type renamed .xlsx)")
+            continue
+        try:  # zip bomb, XML entities, huge dimension, formulas without values: refused before openpyxl
+            safe_files.check_xlsx(data, b)
+        except InputError as exc:
+            problems.extend(exc.problems)
     if problems:
         raise InputError(problems)
 
@@ -233,14 +243,11 @@ def _load_yaml(up: Upload) -> Vehicle:
     from bevtarget.vehicle.load import parse_vehicle
 
     name = _base_name(up.name)
-    try:
-        text = up.data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise InputError([f"{name}: not a text file (a vehicle .yaml file is UTF-8 text)"]) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise InputError([f"{name}: not valid YAML: {exc}"]) from None
+    if len(up.data) > safe_files.MAX_TEXT_BYTES:
+        raise InputError([f"{name}: larger than the {safe_files.MAX_TEXT_BYTES // 1024 // 1024} MB allowed for a "
+                          "vehicle .yaml file"])
+    # duplicate keys, nesting depth and alias bombs refused; maps must be inline (no folder to read CSVs from)
+    data = safe_files.load_yaml(safe_files.decode_text(up.data, name), name)
     return parse_vehicle(data, name)
 
 

@@ -51,6 +51,11 @@ class Strict(BaseModel):
         return v
 
 
+def _refuse(text: str) -> PydanticCustomError:
+    """A schema error whose message is ``text`` as is (no "Value error," prefix)."""
+    return PydanticCustomError("implausible_value", "{text}", {"text": text})
+
+
 def _map_within(m: Map1D | Map2D | None, field: str, lo: float, hi: float, *, lo_open: bool = False,
                 hi_open: bool = False) -> Map1D | Map2D | None:
     """Refuse a map with a value outside [lo, hi] (or the open bounds), naming the first such point."""
@@ -266,7 +271,7 @@ class Cell(Strict):
             raise ValueError("temp_max_c must be above temp_derate_c")
         e = self.specific_energy_wh_per_kg
         if not MIN_CELL_SPECIFIC_ENERGY_WH_PER_KG <= e <= MAX_CELL_SPECIFIC_ENERGY_WH_PER_KG:
-            raise ValueError(
+            raise _refuse(
                 f"specific energy capacity_ah x nominal_voltage_v / mass_kg = {self.capacity_ah:g} Ah x "
                 f"{self.nominal_voltage_v:g} V / {self.mass_kg:g} kg = {e:.0f} Wh/kg is outside the "
                 f"{MIN_CELL_SPECIFIC_ENERGY_WH_PER_KG:.0f}-{MAX_CELL_SPECIFIC_ENERGY_WH_PER_KG:.0f} Wh/kg of real "
@@ -274,16 +279,16 @@ class Cell(Strict):
         for name in ("max_pulse_discharge_a", "max_pulse_charge_a"):
             p = getattr(self, name) * self.nominal_voltage_v / self.mass_kg
             if p > MAX_CELL_SPECIFIC_POWER_W_PER_KG:
-                raise ValueError(
+                raise _refuse(
                     f"specific power {name} x nominal_voltage_v / mass_kg = {p / 1000:.1f} kW/kg is above the "
                     f"{MAX_CELL_SPECIFIC_POWER_W_PER_KG / 1000:.0f} kW/kg bound (high-power cells: up to ~10 kW/kg)")
         if self.ocv is not None:
             ys = self.ocv.y
             if any(not b > a for a, b in zip(ys, ys[1:], strict=False)):
-                raise ValueError("ocv: the voltages must increase strictly with the state of charge")
+                raise _refuse("ocv: the voltages must increase strictly with the state of charge")
             tol = OCV_WINDOW_TOLERANCE_V
             if ys[0] < self.min_voltage_v - tol or ys[-1] > self.max_voltage_v + tol:
-                raise ValueError(
+                raise _refuse(
                     f"ocv: {ys[0]:g}-{ys[-1]:g} V leaves the cell's window min_voltage_v..max_voltage_v = "
                     f"{self.min_voltage_v:g}-{self.max_voltage_v:g} V by more than {tol:g} V")
         if self.ocv is None:
@@ -381,7 +386,7 @@ class Vehicle(Strict):
         cell, pack = self.battery.cell, self.battery.pack
         pack_mass_kg = pack.cells_series * pack.cells_parallel * cell.mass_kg * (1 + pack.overhead_mass_fraction)
         if pack_mass_kg >= self.body.curb_mass_kg:
-            raise ValueError(
+            raise _refuse(
                 f"the battery pack alone weighs {pack_mass_kg:.0f} kg (cells_series x cells_parallel x cell mass_kg x "
                 f"(1 + overhead_mass_fraction)), not less than the whole car's curb_mass_kg {self.body.curb_mass_kg:g} kg")
         return self
