@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from bevtarget import safe_files
 from bevtarget.errors import InputError
 from bevtarget.sensitivity.evaluate import figure_label
 from bevtarget.vehicle.schema import Vehicle
@@ -364,7 +365,11 @@ def load_surrogate(path: Path | None = None) -> Surrogate:
     path = Path(path) if path is not None else default_surrogate_path()
     if not path.is_file():
         raise InputError([f"{path}: no surrogate here; fit one with `bevtarget surrogate fit`"])
-    s = joblib.load(path)
+    safe_files.check_regular_file(path, "surrogate file (.joblib)")
+    try:  # a pickle: load only surrogates this tool wrote (joblib/pickle can run code from a foreign file)
+        s = joblib.load(path)
+    except Exception as exc:  # any unpickling failure means a bad file: one line, no traceback
+        raise InputError([f"{path}: not a bevtarget surrogate ({type(exc).__name__})"]) from None
     if not isinstance(s, Surrogate):
         raise InputError([f"{path}: not a bevtarget surrogate"])
     mv = getattr(bevtarget, "MODEL_VERSION", None)
