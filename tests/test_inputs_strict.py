@@ -447,3 +447,30 @@ def test_every_valid_input_still_loads():
     assert len(cars) >= 10
     for car in cars:
         car_to_vehicle(car)
+
+
+# ------------------------------------------------------------------ other user files
+def test_catalog_study_and_surrogate_files_are_read_safely(tmp_path):
+    from bevtarget.catalog.loader import load_catalog
+    from bevtarget.optimize.surrogate import load_surrogate
+    from bevtarget.targeting.study import Study
+
+    extra = tmp_path / "mine"
+    (extra / "motors").mkdir(parents=True)
+    (extra / "motors" / "mtr9.yaml").write_text("code: 9\nname: x\ncode: 8\n", encoding="utf-8")
+    with pytest.raises(InputError, match=r"mtr9.yaml, line 3: key 'code' appears twice"):
+        load_catalog(extra=[extra])
+    (extra / "motors" / "mtr9.yaml").write_bytes("code: 9\nname: Moteur à aimants\n".encode("latin-1"))
+    with pytest.raises(InputError, match=r"mtr9.yaml: not UTF-8 text"):
+        load_catalog(extra=[extra])
+    s = Study.create("alpha", folder=tmp_path / "studies")
+    s.twin_path.write_text("[" * 100000 + "]" * 100000, encoding="utf-8")
+    with pytest.raises(InputError, match="cannot be read as a study file .nested too deeply"):
+        Study.open("alpha", folder=tmp_path / "studies")
+    junk = tmp_path / "s.joblib"
+    junk.write_bytes(b"not a pickle")
+    with pytest.raises(InputError, match="not a bevtarget surrogate"):
+        load_surrogate(junk)
+    os.mkfifo(tmp_path / "f.joblib")
+    with _no_hang(), pytest.raises(InputError, match="no surrogate here"):  # not a regular file: never opened
+        load_surrogate(tmp_path / "f.joblib")
