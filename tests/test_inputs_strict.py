@@ -405,9 +405,17 @@ def test_folder_xlsx_with_a_cell_at_the_last_row_fails_fast(folder):
     wb.save(folder / "body.xlsx")
     assert (folder / "body.xlsx").stat().st_size < 20_000
     t0 = time.perf_counter()
-    msg = _folder_error(folder)
+    with pytest.raises(InputError, match="declares the range A1:F1048576"):
+        safe_files.check_xlsx(folder / "body.xlsx")
+    assert time.perf_counter() - t0 < 1.0  # the sheet is refused before openpyxl builds a million rows
+    tracemalloc.start()
+    try:
+        msg = _folder_error(folder)  # (the other workbooks are still read, to report all problems)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
     assert "body.xlsx, sheet parameters: declares the range A1:F1048576, larger than the 2000 rows" in msg
-    assert time.perf_counter() - t0 < 2.0
+    assert peak < 100e6
 
 
 def test_uploads_get_the_same_xlsx_and_yaml_checks(folder, gigabyte_sheet_xlsx):
