@@ -388,15 +388,18 @@ def gigabyte_sheet_xlsx(folder0, tmp_path_factory) -> bytes:
 
 def test_folder_xlsx_zip_bomb_is_refused_before_unpacking(folder, gigabyte_sheet_xlsx):
     (folder / "body.xlsx").write_bytes(gigabyte_sheet_xlsx)
-    tracemalloc.start()
     t0 = time.perf_counter()
+    with pytest.raises(InputError, match="unpacks to 1024.0 MB"):
+        safe_files.check_xlsx(gigabyte_sheet_xlsx, "body.xlsx")
+    assert time.perf_counter() - t0 < 1.0  # refused from the zip directory, nothing unpacked
+    tracemalloc.start()
     try:
         msg = _folder_error(folder)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
     assert "body.xlsx: its part xl/worksheets/sheet2.xml unpacks to 1024.0 MB, more than the 16.0 MB allowed" in msg
-    assert time.perf_counter() - t0 < 10 and peak < 100e6
+    assert peak < 100e6
 
 
 def test_folder_xlsx_with_a_cell_at_the_last_row_fails_fast(folder):
