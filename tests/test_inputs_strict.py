@@ -181,6 +181,15 @@ def test_duplicate_yaml_keys_name_the_key_and_line(tmp_path):
     assert msg.startswith(f"{p}, line {last}: key 'body' appears twice in the same mapping (also line ")
 
 
+@pytest.mark.parametrize("text", ["name: x\x01\n", "!!python/object/apply:os.system ['true']\n", "? [a, b]\n: 1\n",
+                                  "--- 1\n--- 2\n", "a: [1, 2\n"])
+def test_odd_yaml_is_one_clean_line(tmp_path, text):
+    p = tmp_path / "odd.yaml"
+    p.write_text(text, encoding="utf-8")
+    msg = _error(p)
+    assert msg.startswith(str(p)) and "not valid YAML" in msg and len(msg.splitlines()) == 1
+
+
 @pytest.mark.parametrize("encoding", ["utf-16", "utf-16-le", "latin-1", "binary"])
 def test_non_utf8_vehicle_files_give_one_line(tmp_path, encoding):
     text = example_path("sedan").read_text(encoding="utf-8").replace("name: ", "name: Citroën ", 1)

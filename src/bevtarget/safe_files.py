@@ -217,16 +217,18 @@ def load_yaml(text: str, source: str) -> Any:
     """The data of one YAML document (safe tags only), with the limits of this module."""
     if len(text) > MAX_TEXT_BYTES:
         raise InputError([f"{source}: larger than the {_mb(MAX_TEXT_BYTES)} allowed for a YAML file"])
-    loader = _SafeLoader(text)
-    loader.source = source
+    loader = None
     try:
+        loader = _SafeLoader(text)  # (the reader checks the characters here already)
+        loader.source = source
         return loader.get_single_data()
     except yaml.YAMLError as exc:
         raise InputError([_yaml_problem(exc, source)]) from None
     except RecursionError:
         raise InputError([f"{source}: nested too deeply (at most {MAX_DEPTH} levels)"]) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 # ------------------------------------------------------------------------------ TOML, JSON
