@@ -27,7 +27,8 @@ from bevtarget.app import uploads
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
 from bevtarget.io.vehicle_folder import MAP_GRID_ROW, load_vehicle_folder, write_vehicle_folder
-from bevtarget.vehicle.load import example_path, load_vehicle, with_overrides
+from bevtarget.loader import load_vehicle
+from bevtarget.vehicle.load import example_path, with_overrides
 from bevtarget.vehicle.schema import MAX_CELL_SPECIFIC_ENERGY_WH_PER_KG
 
 

@@ -30,20 +30,22 @@ its Table 12/13 column); any other 12-digit string is ambiguous and refused.
 
 ``compose_vehicle`` builds a ``bevtarget.vehicle.schema.Vehicle`` from the catalog:
 curb mass = body non-powertrain mass + pack + n x (motor + inverter + transmission) per
-axle; torque share in the WLTC = front motors / all motors (thesis Table 13). Importing
-this module registers a resolver so that ``load_vehicle("5222211011021")`` (and so
-``bevtarget status 5222211011021``) works wherever a vehicle file works.
+axle; torque share in the WLTC = front motors / all motors (thesis Table 13).
+``bevtarget.loader.load_vehicle("5222211011021")`` (and so ``bevtarget status
+5222211011021``) composes a code wherever a vehicle file works.
 """
 
 from __future__ import annotations
 
 import itertools
+import sys
+import types
 from dataclasses import astuple, dataclass, fields
 from typing import Any, Literal
 
 from bevtarget.catalog import Catalog, load_catalog
 from bevtarget.errors import InputError
-from bevtarget.vehicle.load import parse_vehicle, register_resolver, with_overrides
+from bevtarget.vehicle.load import parse_vehicle, with_overrides
 from bevtarget.vehicle.schema import Vehicle
 
 CODE_LENGTH = 13
@@ -134,6 +136,23 @@ class Architecture:
 
     def as_dict(self) -> dict[str, int]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def vehicle(self, catalog: Catalog | None = None, overrides: dict[str, Any] | None = None) -> Vehicle:
+        """The vehicle of this architecture, composed from the catalog (``compose_vehicle``).
+
+        Parameters
+        ----------
+        catalog : Catalog, optional
+            Default: the shipped catalog.
+        overrides : dict[str, Any], optional
+            Dotted-path overrides applied last, SI values (``{"body.curb_mass_kg": 2000.0}``).
+
+        Returns
+        -------
+        Vehicle
+            With ``sources`` naming the catalog file of every value.
+        """
+        return compose_vehicle(self, catalog, overrides)
 
 
 FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Architecture))
@@ -550,8 +569,8 @@ def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = 
     peak_power_front_w, peak_power_rear_w, peak_power_total_w, front_torque_share,
     cost_usd (and its parts, USD).
     """
+    from bevtarget.components.battery import usable_energy_wh
     from bevtarget.components.tire import rolling_radius_m
-    from bevtarget.sim.compile import usable_energy_wh
 
     cat = catalog or load_catalog()
     if isinstance(arch, str):
@@ -559,7 +578,7 @@ def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = 
     v = compose_vehicle(arch, cat)
     pack = cat.packs[arch.hvbs]
     out: dict[str, float | int | None] = {
-        "usable_energy_kwh": usable_energy_wh(v) / 1000.0,
+        "usable_energy_kwh": usable_energy_wh(v.battery) / 1000.0,
         "nominal_energy_kwh": pack.nominal_energy_kwh,
         "cells_series": v.battery.pack.cells_series,
         "cells_parallel": v.battery.pack.cells_parallel,
@@ -588,15 +607,41 @@ def architecture_parameters(arch: Architecture | str, catalog: Catalog | None = 
     return out
 
 
-# ------------------------------------------------------------------ resolver
-def _resolve(ref: str) -> Vehicle | None:
-    """``load_vehicle`` hook: a string of digits is an architecture code."""
-    if not looks_like_code(ref):
-        return None
-    return compose_vehicle(parse_code(ref))
+# ------------------------------------------------------------------ bevtarget.architecture(code)
+class _CallableModule(types.ModuleType):
+    """This module, callable: ``bevtarget.architecture(code)`` gives the ``Architecture`` of a code.
+
+    ``bevtarget.architecture`` names both this submodule and the facade's function; importing
+    the submodule binds the package attribute to the module, so the module is what is called.
+    """
+
+    def __call__(self, code: str | Architecture, catalog: Catalog | None = None) -> Architecture:
+        """The architecture of a 13-digit code (``parse_code``), checked against the catalog.
+
+        Parameters
+        ----------
+        code : str or Architecture
+            E.g. ``"5222211011021"`` (positions in the module docstring); an ``Architecture`` is
+            checked and returned.
+        catalog : Catalog, optional
+            Default: the shipped catalog.
+
+        Returns
+        -------
+        Architecture
+            ``.code``, ``.as_dict()``, ``.vehicle()`` (its ``Vehicle``).
+
+        Raises
+        ------
+        InputError
+            Naming the position that is wrong, what it is and what it may be.
+        """
+        if isinstance(code, Architecture):
+            return check_architecture(code, catalog)
+        return parse_code(code, catalog)
 
 
-register_resolver(_resolve)
+sys.modules[__name__].__class__ = _CallableModule
 
 __all__ = [
     "CODE_ALIASES", "CODE_LENGTH", "FIELDS", "FIELD_LABELS", "Architecture", "SpaceRules",

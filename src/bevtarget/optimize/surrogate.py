@@ -74,13 +74,13 @@ DERIVED: dict[str, str] = {"wltc_range_km": "wltc_consumption_battery_wh_per_km"
 
 def vehicle_features(vehicle: Vehicle) -> dict[str, float]:
     """The numeric features of a vehicle (same definitions as ``architecture_parameters``)."""
+    from bevtarget.components.battery import usable_energy_wh
     from bevtarget.components.tire import rolling_radius_m
     from bevtarget.sensitivity.parameters import pack_mass_kg
-    from bevtarget.sim.compile import usable_energy_wh
 
     pk, cell = vehicle.battery.pack, vehicle.battery.cell
     out: dict[str, float] = {
-        "usable_energy_kwh": usable_energy_wh(vehicle) / 1000.0,
+        "usable_energy_kwh": usable_energy_wh(vehicle.battery) / 1000.0,
         "nominal_energy_kwh": pk.cells_series * pk.cells_parallel * cell.capacity_ah * cell.nominal_voltage_v / 1000.0,
         "cells_series": float(pk.cells_series), "cells_parallel": float(pk.cells_parallel),
         "pack_nominal_voltage_v": pk.cells_series * cell.nominal_voltage_v,
@@ -389,7 +389,7 @@ def fit_surrogate(db: pd.DataFrame | str | Path | None = None, figures: Sequence
     ----------
     db : DataFrame, path or None
         The architectures table (``open_database``), or a database file; default the
-        default database (built when missing).
+        default database (built first when it holds nothing, ``ensure_database``).
     figures : sequence of str, optional
         Figures to model (default :data:`DEFAULT_FIGURES`, those present).
     test_fraction : float
@@ -416,10 +416,12 @@ def fit_surrogate(db: pd.DataFrame | str | Path | None = None, figures: Sequence
     t0 = time.perf_counter()
     db_path = None
     if db is None or isinstance(db, str | Path):
-        from bevtarget.database import open_database
+        from bevtarget.database import ensure_database, open_database
 
         db_path = str(db) if db is not None else None
-        db = open_database(db, build_if_missing=db is None, progress=bool(progress))
+        if db is None:  # the default database is built on first use; a named file must exist
+            db = ensure_database(progress=bool(progress))
+        db = open_database(db)
     df = db[db["status"] == "ok"] if "status" in db.columns else db
     df = df.reset_index(drop=True)
     code_f = [c for c in CODE_FEATURES if c in df.columns] if use_codes else []

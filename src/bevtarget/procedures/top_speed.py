@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bevtarget.procedures.base import Result
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle
@@ -25,6 +25,13 @@ LIMIT_TEXT = {1: "traction", 2: "motor power/torque", 3: "battery power (BMS)", 
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the top-speed search.
+
+    Attributes
+    ----------
+    max_kmh : float
+        Upper end of the speed scan [km/h].
+    """
     max_kmh: float = 500.0
 
 
@@ -50,7 +57,24 @@ def speed_limits_kmh(cv: CompiledVehicle) -> dict[str, float]:
     return out
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """Highest speed where the largest tractive force balances the flat road load.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Upper end of the scan [km/h].
+
+    Returns
+    -------
+    Result
+        Figure ``top_speed_kmh`` [km/h] (None if the car cannot move on the flat);
+        ``info["top_speed_limiter"]`` (traction, motor, battery, speed limit or governor) and
+        ``info["speed_limits_kmh"]`` [km/h]. No traces.
+    """
+    cv = as_compiled(vehicle)
     soc = initial_soc(cv, None)
     tc = cv.p[L.T_AMB]
     vs = np.arange(1.0, settings.max_kmh + 5.0, 5.0) / 3.6

@@ -11,15 +11,65 @@ unit-suffixed axes.
 
 from __future__ import annotations
 
+import difflib
 import types
 import typing
+from collections.abc import Mapping
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 from pydantic_core import PydanticCustomError
 
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
+from bevtarget.errors import InputError, format_validation_error
+
+
+def apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Set dotted-path values in a nested mapping (a dumped model), in place, and return it.
+
+    Parameters
+    ----------
+    data : dict
+        A nested mapping such as ``Vehicle.model_dump(mode="python")``.
+    overrides : Mapping[str, Any]
+        Dotted field path -> new value, e.g. ``{"body.drag_coefficient": 0.25}`` (each value in
+        the unit its field name states; a whole sub-model may be given as a mapping, or None
+        to remove an optional one such as ``"front.drive"``).
+
+    Returns
+    -------
+    dict
+        ``data``, changed. Nothing is validated here.
+
+    Raises
+    ------
+    InputError
+        A path that does not exist, with the closest valid field name.
+    """
+    for key, value in overrides.items():
+        cur: Any = data
+        parts = key.split(".")
+        for part in parts[:-1]:
+            if not isinstance(cur, dict) or part not in cur or cur[part] is None:
+                raise InputError([f"override '{key}': '{part}' does not exist on this vehicle"])
+            cur = cur[part]
+        if not isinstance(cur, dict) or parts[-1] not in cur:
+            valid = list(cur) if isinstance(cur, dict) else []
+            close = difflib.get_close_matches(parts[-1], valid, n=1)
+            raise InputError(
+                [f"override '{key}': unknown field '{parts[-1]}'" + (f"; did you mean '{close[0]}'?" if close else "")]
+            )
+        cur[parts[-1]] = value
+    return data
 
 
 def _takes_bool(annotation: Any) -> bool:
@@ -106,6 +156,10 @@ class Body(Strict):
     curb_mass_kg: float = Field(gt=300, le=10000, description="curb (empty) mass, EU definition without driver")
     driver_mass_kg: float = Field(75.0, ge=0, le=300, description="added for every driving test (test mass = curb + driver + payload)")
     payload_kg: float = Field(0.0, ge=0, le=3000, description="extra test load, e.g. WLTP's 15 % of max payload")
+    max_laden_mass_kg: float | None = Field(
+        None, gt=300, le=12000, description="technically permissible maximum laden mass (LM) for the WLTP test mass; "
+        "None: the maximum vehicle load is estimated (procedures/wltp.py)")
+    optional_equipment_mass_kg: float = Field(0.0, ge=0, le=1000, description="optional equipment (MO) of the WLTP test mass")
     drag_coefficient: float = Field(gt=0.05, lt=1.5, description="Cx [-]")
     frontal_area_m2: float = Field(gt=0.5, lt=10)
     cg_height_m: float = Field(gt=0.1, lt=2.0)
@@ -114,6 +168,16 @@ class Body(Strict):
     wheel_inertia_kgm2: float = Field(1.2, ge=0, le=10, description="per wheel, tire + rim + hub + brake disc")
     air_density_kg_per_m3: float = Field(1.204, gt=0.5, lt=1.6, description="ambient air (20 °C, 1013 hPa)")
     ambient_temp_c: float = Field(23.0, ge=-40, le=55)
+
+    @model_validator(mode="after")
+    def _check_laden(self) -> Body:
+        if self.max_laden_mass_kg is not None:
+            floor = self.curb_mass_kg + 75.0 + self.optional_equipment_mass_kg + 25.0
+            if self.max_laden_mass_kg < floor:
+                raise ValueError(
+                    f"max_laden_mass_kg {self.max_laden_mass_kg:g} kg is below the mass in running order + optional "
+                    f"equipment + 25 kg = {floor:g} kg; allowed: >= {floor:g} kg")
+        return self
 
 
 class SlipCurve(Strict):
@@ -378,6 +442,34 @@ class Vehicle(Strict):
     charger: Charger = Charger()
     thermal: Thermal = Thermal()
     control: Control = Control()
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Vehicle:
+        """A validated copy of this vehicle with some fields changed.
+
+        Parameters
+        ----------
+        overrides : Mapping[str, Any]
+            Dotted field path -> new value, each in the unit its field name states (SI):
+            ``{"body.drag_coefficient": 0.25, "body.curb_mass_kg": 2100.0,
+            "battery.pack.cells_parallel": 3}``. A whole sub-model may be given as a mapping,
+            or None to remove an optional one (``{"front.drive": None}``).
+
+        Returns
+        -------
+        Vehicle
+            A new vehicle; this one is unchanged (vehicles are frozen).
+
+        Raises
+        ------
+        InputError
+            One line per problem: a path that does not exist (with the closest field name) or a
+            value outside its field's allowed range.
+        """
+        data = apply_overrides(self.model_dump(mode="python"), overrides)
+        try:
+            return type(self).model_validate(data)
+        except ValidationError as err:
+            raise InputError(format_validation_error(err, f"{self.name} with overrides", type(self))) from None
 
     @model_validator(mode="after")
     def _check(self) -> Vehicle:
