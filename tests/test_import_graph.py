@@ -123,8 +123,9 @@ def test_cycle_finder_finds_a_cycle() -> None:
 
 
 # The foundation: modules that import nothing of bevtarget but each other (the errors, the
-# units/labels registry, the schema-introspection helper); every layer may import them.
-FOUNDATION = ("bevtarget.errors", "bevtarget.units", "bevtarget.schema_info")
+# units/labels registry, the schema-introspection helper, safe reading of user files); every
+# layer may import them.
+FOUNDATION = ("bevtarget.errors", "bevtarget.units", "bevtarget.schema_info", "bevtarget.safe_files")
 
 # (importing layer, what it may import from bevtarget besides the foundation): everything else is forbidden
 ALLOWED: dict[str, tuple[str, ...]] = {
