@@ -1,7 +1,9 @@
 """Benchmark: one full status of the example sedan and one WLTC run, warm, on one core.
 
 Prints a per-procedure breakdown and, on the last line, one JSON object with
-``status_ms`` and ``wltc_ms`` (medians of repeated warm runs), ``machine_reference_ms`` (a
+``status_ms`` (the default status, ``DEFAULT_TESTS``), ``status_all_ms`` (every procedure,
+the on-request type-approval ones ``wltp`` and ``epa`` included), ``wltp_stp_ms`` and
+``epa_mct_ms`` (those two alone) and ``wltc_ms`` (medians of repeated warm runs), ``machine_reference_ms`` (a
 fixed numpy sort timed in the same run, so runs on a noisy machine can be compared through
 ``status_over_reference``), ``speedup_vs_thesis_simulink`` (25 min per status), ``first_call_s`` (the
 first status in this process: numba loading its on-disk cache, or compiling when the
@@ -56,6 +58,7 @@ def main() -> None:
         cold = json.loads(out.stdout.strip().splitlines()[-1])["first_call_s"]
     per = {n: _median_ms(lambda m=m: m.run(cv), max(args.repeat // 3, 5)) for n, m in PROCEDURES.items()}
     status_ms = _median_ms(lambda: run_status(cv), args.repeat)
+    status_all_ms = _median_ms(lambda: run_status(cv, tests=list(PROCEDURES)), max(args.repeat // 3, 5))
     wltc_ms = _median_ms(lambda: wltc.run(cv), args.repeat * 3)
     compile_ms = _median_ms(lambda: as_compiled("sedan"), 10)
     import numpy as np
@@ -67,7 +70,9 @@ def main() -> None:
     for n, v in per.items():
         print(f"  {n:20s} {v:8.2f}")
     print(f"  {'(load + compile vehicle)':20s} {compile_ms:8.2f}")
-    print(json.dumps({"status_ms": round(status_ms, 2), "wltc_ms": round(wltc_ms, 3),
+    print(json.dumps({"status_ms": round(status_ms, 2), "status_all_ms": round(status_all_ms, 2),
+                      "wltp_stp_ms": round(per["wltp"], 2), "epa_mct_ms": round(per["epa"], 2),
+                      "wltc_ms": round(wltc_ms, 3),
                       "vehicle_compile_ms": round(compile_ms, 2), "first_call_s": round(first, 2),
                       "cold_compile_s": round(cold, 2), "per_procedure_ms": {k: round(v, 2) for k, v in per.items()},
                       "machine_reference_ms": round(ref_ms, 3), "status_over_reference": round(status_ms / ref_ms, 2),
