@@ -7,6 +7,7 @@ Procedures are registered explicitly in ``PROCEDURES`` (name -> module with ``ru
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import ModuleType
@@ -26,6 +27,7 @@ from bevtarget.procedures import (
     wltc,
 )
 from bevtarget.procedures.base import Result
+from bevtarget.procedures.gate import gate, invalid_reasons
 from bevtarget.sim.compile import CompiledVehicle, compile_vehicle
 from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
@@ -114,6 +116,16 @@ class Status:
     results: dict[str, Result] = field(default_factory=dict)
     info: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def invalid_reasons(self) -> dict[str, str]:
+        """Figure -> reason, for every figure the result gate withheld (``procedures.gate``)."""
+        return invalid_reasons(self.reasons)
+
+    @property
+    def valid(self) -> bool:
+        """True when no figure was withheld for validity (a target not reached is not invalid)."""
+        return not self.invalid_reasons
+
     def to_frame(self) -> pd.DataFrame:
         rows = [
             {"figure": k, "label": FIGURE_LABELS.get(k, k), "unit": figure_unit(k), "value": v,
@@ -126,6 +138,8 @@ class Status:
         out: dict[str, Any] = {"vehicle": self.vehicle_name}
         out.update({k: (None if v is None else float(v)) for k, v in self.figures.items()})
         out["reasons"] = dict(self.reasons)
+        out["valid"] = self.valid
+        out["invalid_reasons"] = self.invalid_reasons
         out["info"] = {k: v for k, v in self.info.items() if isinstance(v, str | int | float | dict | list)}
         return out
 
@@ -153,7 +167,10 @@ def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None
     """Run the chosen procedures (default: all) and merge their figures.
 
     ``on_progress(done, total, name)`` is called before each procedure and once at the end
-    (``done == total``), for progress bars.
+    (``done == total``), for progress bars. Every Result passes the result gate
+    (``procedures.gate.gate``) before its figures are merged, and the merged figures once
+    more: a figure of a run that is not valid, or outside its physical range, is None with
+    a reason starting "not valid: " (``Status.invalid_reasons``).
     """
     cv = as_compiled(vehicle)
     names = list(PROCEDURES) if tests is None else list(tests)
@@ -174,6 +191,8 @@ def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None
             on_progress(i, len(names), n)
         mod = PROCEDURES[n]
         res = mod.run(cv, settings=settings.get(n, mod.Settings()))
+        f, r = gate(res.figures, res.reasons, traces=res.traces, audits=res.audits)
+        res = dataclasses.replace(res, figures=f, reasons=r)
         results[n] = res
         figures.update(res.figures)
         reasons.update(res.reasons)
@@ -181,6 +200,7 @@ def run_status(vehicle: Vehicle | CompiledVehicle | str, tests: list[str] | None
             if isinstance(v, str | int | float | dict):
                 info[f"{n}.{k}"] = v
     figures["energy_audit_max_rel_error"] = max((r.max_audit_error for r in results.values()), default=0.0)
+    figures, reasons = gate(figures, reasons)  # bounds and relations across procedures
     if on_progress is not None:
         on_progress(len(names), len(names), "done")
     return Status(cv.name, figures, reasons, results, info)
