@@ -71,6 +71,32 @@ def map_unordered(
         ex.shutdown(wait=finished, cancel_futures=not finished)
 
 
+SCHEDULER_TIMEOUT_S = 5.0  # an unreachable scheduler fails after this, not after Dask's 20-30 s default
+_SCHEMES = ("tcp://", "tls://", "inproc://", "ucx://", "ws://", "wss://")
+
+
+def check_scheduler(address: str) -> str:
+    """``address`` if it can name a Dask scheduler ('local' or scheme://host:port), else InputError."""
+    from urllib.parse import urlsplit
+
+    from bevtarget.errors import InputError
+
+    a = str(address).strip()
+    if a == "local":
+        return a
+    if not a.startswith(_SCHEMES):
+        raise InputError(f"--scheduler '{address}': not a Dask scheduler address; give 'local' or "
+                         f"tcp://HOST:PORT (e.g. tcp://10.0.0.5:8786)")
+    try:
+        u = urlsplit(a)
+        port = u.port
+    except ValueError as exc:
+        raise InputError(f"--scheduler '{address}': {exc}") from None
+    if a.startswith(("tcp://", "tls://")) and (not u.hostname or port is None):
+        raise InputError(f"--scheduler '{address}': needs a host and a port, e.g. tcp://10.0.0.5:8786")
+    return a
+
+
 def _map_dask(fn: Callable[[Any], Any], items: list[Any], scheduler: str, chunk_size: int) -> Iterator[tuple[int, Any]]:
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -80,7 +106,13 @@ def _map_dask(fn: Callable[[Any], Any], items: list[Any], scheduler: str, chunk_
                                dashboard_address=None)
         client = Client(cluster)
     else:
-        client = Client(scheduler, timeout="20s")
+        from bevtarget.errors import InputError
+
+        try:
+            client = Client(check_scheduler(scheduler), timeout=f"{SCHEDULER_TIMEOUT_S:g}s")
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"--scheduler {scheduler}: cannot reach the Dask scheduler within "
+                             f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: {exc})") from None
     try:
         futs = [client.submit(_run_chunk, fn, s, c, pure=False) for s, c in _chunks(items, chunk_size)]
         for fut in as_completed(futs):

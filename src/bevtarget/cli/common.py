@@ -5,14 +5,19 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
+import signal
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from bevtarget.errors import InputError
+from bevtarget.procedures.gate import EXIT_INVALID as _EXIT_INVALID
 from bevtarget.io.jsonsafe import json_safe
 
 console = Console()
@@ -20,8 +25,31 @@ err_console = Console(stderr=True)
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+EXIT_USER_ERROR = 2  # a mistake in the input (file, field, argument) or an OS error on a path
+EXIT_INVALID = _EXIT_INVALID  # a figure was withheld by the result gate (see --allow-invalid)
+EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT); SIGTERM exits 143 (128 + the signal number)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A SIGTERM, raised like Ctrl-C so every clean-up path of an interrupt runs."""
+
+    signum = signal.SIGTERM
+
+
+def os_error_line(exc: OSError) -> str:
+    """One line naming the path(s) and the problem of an OSError (no traceback)."""
+    what = exc.strerror or str(exc) or type(exc).__name__
+    paths = [str(p) for p in (exc.filename, exc.filename2) if p is not None]
+    return f"{' -> '.join(paths)}: {what}" if paths else what
+
+
+def interrupt_exit(exc: KeyboardInterrupt) -> int:
+    return 128 + int(getattr(exc, "signum", signal.SIGINT))
+
+
 def user_errors(fn: F) -> F:
-    """Turn InputError (and missing files) into a plain message and exit code 2, no traceback."""
+    """Turn InputError and OSError into one plain line each and exit code 2, an interrupt
+    (Ctrl-C, SIGTERM) into one line and exit 130 / 143: never a traceback."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -29,13 +57,74 @@ def user_errors(fn: F) -> F:
             return fn(*args, **kwargs)
         except InputError as exc:
             for line in exc.problems:
-                err_console.print(f"[bold red]error:[/] {line}", highlight=False, soft_wrap=True)
-            raise typer.Exit(2) from None
-        except FileNotFoundError as exc:
-            err_console.print(f"[bold red]error:[/] file not found: {exc.filename}", highlight=False)
-            raise typer.Exit(2) from None
+                err_console.print(f"[bold red]error:[/] {escape(line)}", highlight=False, soft_wrap=True)
+            raise typer.Exit(EXIT_USER_ERROR) from None
+        except OSError as exc:
+            err_console.print(f"[bold red]error:[/] {escape(os_error_line(exc))}", highlight=False, soft_wrap=True)
+            raise typer.Exit(EXIT_USER_ERROR) from None
+        except KeyboardInterrupt as exc:
+            err_console.print("[yellow]interrupted[/]", highlight=False)
+            raise typer.Exit(interrupt_exit(exc)) from None
 
     return wrapper  # type: ignore[return-value]
+
+
+def check_out_dir(path: Path, option: str = "--out") -> None:
+    """Refuse an output folder that cannot be one, before any work: an existing file, a place
+    under a file, a parent that is not writable, a name longer than the file system allows."""
+    p = Path(path)
+    if p.exists():
+        if not p.is_dir():
+            raise InputError(f"{option} {p}: exists and is not a folder")
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise InputError(f"{option} {p}: the folder is not writable")
+        return
+    parent = p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError(f"{option} {p}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {p}: cannot create it, {parent} is not writable")
+    check_name_lengths(p, option)
+
+
+def check_name_lengths(path: Path, option: str) -> None:
+    """Refuse a path with a component longer than the file system's limit (ENAMETOOLONG)."""
+    try:
+        limit = os.pathconf(str(_existing_parent(path)), "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    for part in Path(path).parts:
+        if len(os.fsencode(part)) > limit:
+            raise InputError(f"{option} {str(path)[:80]}...: the name '{part[:40]}...' has {len(os.fsencode(part))} "
+                             f"bytes, more than the {limit} the file system allows")
+
+
+def _existing_parent(path: Path) -> Path:
+    p = Path(path).absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def report_invalid(invalid: dict[str, str], allow_invalid: bool, what: str = "") -> None:
+    """Print one line per figure withheld by the result gate (stderr); exit ``EXIT_INVALID``
+    unless ``allow_invalid``. Nothing happens when ``invalid`` is empty."""
+    if not invalid:
+        return
+    pre = f"{what}: " if what else ""
+    for k, r in invalid.items():
+        err_console.print(f"[bold red]withheld:[/] {escape(pre + k)}: {escape(r)}", highlight=False, soft_wrap=True)
+    if not allow_invalid:
+        err_console.print(f"{len(invalid)} figure(s) withheld as not valid (exit {EXIT_INVALID}); "
+                          "add --allow-invalid to accept the result with these figures empty",
+                          highlight=False, soft_wrap=True)
+        raise typer.Exit(EXIT_INVALID)
+
+
+ALLOW_INVALID_HELP = (f"Exit 0 even when the result gate withheld a figure (shown empty, with its reason); "
+                      f"without it such a run exits {_EXIT_INVALID}")
 
 
 def fmt_value(v: Any, digits: int = 3) -> str:

@@ -9,7 +9,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from bevtarget.cli.common import console, print_json, user_errors
+from bevtarget.cli.common import ALLOW_INVALID_HELP, check_out_dir, console, print_json, report_invalid, user_errors
 from bevtarget.cli.common import fmt_value as _fmt
 from bevtarget.procedures.status import PROCEDURES, run_status
 
@@ -22,11 +22,19 @@ def register(app: typer.Typer) -> None:
         tests: str = typer.Option("", "--tests", "-t", help=f"Comma-separated subset of: {', '.join(PROCEDURES)}"),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object instead of the table"),
         out: Path | None = typer.Option(None, "--out", help="Write figures (CSV, Excel), traces (CSV) and PNG plots here"),
+        allow_invalid: bool = typer.Option(False, "--allow-invalid", help=ALLOW_INVALID_HELP),
     ) -> None:
-        """Run the status (every test, or --tests) of VEHICLE and print it with units."""
+        """Run the status (every test, or --tests) of VEHICLE and print it with units.
+
+        A figure of a run that is not valid (the car leaves the WLTC tolerance band, the energy
+        audit does not close, a value outside its physical range) is withheld: empty, with its
+        reason, one line each on stderr, and exit code 3 unless --allow-invalid.
+        """
         from bevtarget.vehicle.load import load_vehicle
 
         names = [t.strip() for t in tests.split(",") if t.strip()] or None
+        if out is not None:
+            check_out_dir(out, "--out")
         v = load_vehicle(vehicle)
         t0 = time.perf_counter()
         st = run_status(v, names)
@@ -39,6 +47,7 @@ def register(app: typer.Typer) -> None:
             d = st.to_json_dict()
             d["elapsed_s"] = elapsed
             print_json(d)
+            report_invalid(st.invalid_reasons, allow_invalid)
             return
         table = Table(title=f"Status of {st.vehicle_name}", show_lines=False)
         table.add_column("Figure", no_wrap=True)
@@ -54,3 +63,4 @@ def register(app: typer.Typer) -> None:
         console.print(f"[dim]{len(st.results)} procedures in {elapsed * 1000:.0f} ms[/]")
         if out is not None:
             console.print(f"wrote {len(files)} files to {out}")
+        report_invalid(st.invalid_reasons, allow_invalid)

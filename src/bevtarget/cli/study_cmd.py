@@ -16,7 +16,15 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from bevtarget.cli.common import console, err_console, print_json, user_errors
+from bevtarget.cli.common import (
+    ALLOW_INVALID_HELP,
+    check_out_dir,
+    console,
+    err_console,
+    print_json,
+    report_invalid,
+    user_errors,
+)
 from bevtarget.cli.common import fmt_value as _fmt
 from bevtarget.errors import InputError
 
@@ -190,14 +198,13 @@ def register(app: typer.Typer) -> None:
 
         new_targets = _parse_targets(target, validation_target) if (target or validation_target) else None
         safe = safe_study_name(study)
-        if not study_exists(safe, studies):
-            st = Study.create(safe, folder=studies, targets=new_targets)
-        else:
-            st = Study.open(safe, folder=studies)
-        if new_targets is not None and new_targets != st.targets:
+        st = Study.open(safe, folder=studies) if study_exists(safe, studies) else None
+        if st is not None and new_targets is not None and new_targets != st.targets:
             _ask_or_force(f"Study '{safe}' exists: replace its targets (its shortlist is cleared; the choice and "
                           "validations stay)?", force, "add --force to replace them, or use another study name")
-        frame, db_path = _load(db)
+        frame, db_path = _load(db)  # before the study folder exists: a bad --db leaves nothing behind
+        if st is None:
+            st = Study.create(safe, folder=studies, targets=new_targets)
         res = research(st, frame, targets=new_targets, sort_by=sort or None, db_path=db_path)
         if as_json:
             d = res.to_json_dict()
@@ -306,6 +313,7 @@ def register(app: typer.Typer) -> None:
                                         "(default: STUDY/validation)"),
         studies: Path | None = typer.Option(None, "--studies", help=_STUDIES_HELP),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object"),
+        allow_invalid: bool = typer.Option(False, "--allow-invalid", help=ALLOW_INVALID_HELP),
     ) -> None:
         """Stage 4: simulate the (edited) vehicle, mark every target met or missed, plot the traces (thesis §3.6)."""
         from bevtarget.procedures.status import FIGURE_LABELS
@@ -313,11 +321,14 @@ def register(app: typer.Typer) -> None:
         from bevtarget.targeting.validate import validate_study
 
         st = Study.open(study, folder=studies)
+        if out is not None:
+            check_out_dir(out, "--out")
         res = validate_study(st, vehicle=vehicle, out_dir=out)
         if as_json:
             d = res.to_json_dict()
             d["study"] = st.name
             print_json(d)
+            report_invalid(res.status.invalid_reasons, allow_invalid)
             return
         t = Table(title=f"Targets of {escape(st.name)}: {escape(res.vehicle_name)}", header_style="bold")
         for h in ("Target", "Min", "Max", "Value", "", "Margin", "Note"):
@@ -338,6 +349,7 @@ def register(app: typer.Typer) -> None:
         for name, p in res.plots.items():
             console.print(f"plot ({name}): {escape(str(p))}", highlight=False)
         console.print(f"study workbook: {escape(str(st.workbook_path))}", highlight=False)
+        report_invalid(res.status.invalid_reasons, allow_invalid)
 
     @app.command("casestudy")
     @user_errors
@@ -349,6 +361,7 @@ def register(app: typer.Typer) -> None:
         studies: Path | None = typer.Option(None, "--studies", help=_STUDIES_HELP),
         force: bool = typer.Option(False, "--force", help="Replace an existing study of that name without asking"),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object"),
+        allow_invalid: bool = typer.Option(False, "--allow-invalid", help=ALLOW_INVALID_HELP),
     ) -> None:
         """The thesis's case study end to end on the embedded defaults (thesis §3.6).
 
@@ -367,8 +380,10 @@ def register(app: typer.Typer) -> None:
         if not as_json:
             err_console.print("Case study (thesis §3.6): targets -> priorities -> choose -> validate", highlight=False)
         r = run_case_study(safe, db=db, folder=studies, force=force, rank=rank, method=method)
+        invalid = r.validation.status.invalid_reasons if r.validation is not None else {}
         if as_json:
             print_json(r.to_json_dict())
+            report_invalid(invalid, allow_invalid)
             return
         _print_research(r.study, r.research, 30)
         for line in r.priorities.summary():
@@ -391,3 +406,4 @@ def register(app: typer.Typer) -> None:
         for line in r.summary():
             console.print(escape(line), highlight=False, soft_wrap=True)
         console.print(f"study workbook: {escape(str(r.study.workbook_path))}", highlight=False)
+        report_invalid(invalid, allow_invalid)

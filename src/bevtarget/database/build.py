@@ -36,7 +36,7 @@ import bevtarget
 from bevtarget.database import store
 from bevtarget.database.job import _jsonable, default_settings, simulate_architecture
 from bevtarget.errors import InputError
-from bevtarget.parallel import default_workers, map_unordered
+from bevtarget.parallel import check_scheduler, default_workers, map_unordered
 from bevtarget.procedures.status import FIGURE_LABELS, PROCEDURES
 
 ProgressCallback = Callable[[int, int], None]
@@ -310,6 +310,8 @@ def build_database(path: str | Path | None = None, rules: Any = None, workers: i
     from bevtarget.paths import default_db_path
 
     t_start = time.perf_counter()
+    if scheduler:
+        scheduler = check_scheduler(scheduler)  # before anything is created
     path = Path(path) if path is not None else default_db_path()
     path.parent.mkdir(parents=True, exist_ok=True)
     catalog = load_catalog()
