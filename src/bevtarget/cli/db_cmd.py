@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from bevtarget.cli.common import console, err_console, print_json, user_errors
+from bevtarget.cli.common import console, err_console, interrupt_exit, print_json, user_errors
 
 db_app = typer.Typer(
     name="db",
@@ -38,10 +38,10 @@ def build(
     try:
         rep = build_database(db, rules=rules, workers=workers, scheduler=scheduler, progress=True, limit=limit,
                              force=force)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         err_console.print("[yellow]interrupted:[/] the architectures finished so far are saved; "
                           "run the same command again to resume.", highlight=False, soft_wrap=True)
-        raise typer.Exit(130) from None
+        raise typer.Exit(interrupt_exit(exc)) from None
     if as_json:
         print_json(rep.to_dict())
         return

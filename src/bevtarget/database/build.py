@@ -7,7 +7,8 @@ the parent writes their rows in batches (every ``batch_rows`` rows or ``batch_s`
 each batch one transaction with ``INSERT OR REPLACE``:
 
 * a ``kill -9`` loses at most the batch in flight, never duplicates a row;
-* Ctrl-C stops the workers, writes what has arrived, and exits;
+* Ctrl-C or SIGTERM stops the workers (and waits for them: none is left running), writes
+  what has arrived, marks the build 'interrupted' and exits;
 * running the build again skips every code already stored as 'ok' or 'failed', provided
   the file was made with the same catalog (content hash), model version and settings;
   otherwise it refuses (``force=True`` rebuilds from scratch).
@@ -213,28 +214,49 @@ class _Progress:
 
 @contextmanager
 def _interruptible(local_pool: bool) -> Iterator[None]:
-    """On Ctrl-C, stop this build's worker processes at once, then raise KeyboardInterrupt.
+    """On Ctrl-C or SIGTERM, stop this build's worker processes at once, then raise KeyboardInterrupt.
 
     ``ProcessPoolExecutor`` would otherwise wait for every queued job before the
     interrupt reaches the build. Only the children started during the build are
-    stopped, by their process id, and only in the main thread (signal handlers live there).
+    stopped, by their process id (SIGTERM, then SIGKILL after 2 s), and waited for, so
+    none is left behind; only in the main thread (signal handlers live there). A worker
+    forked while the handler is installed inherits it: there it restores the default
+    action and dies of the signal.
     """
-    if not local_pool or threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
     before = {p.pid for p in multiprocessing.active_children()}
+    parent = os.getpid()
+
+    def stop_children() -> None:
+        mine = [p for p in multiprocessing.active_children() if p.pid not in before]
+        for p in mine:
+            p.terminate()
+        deadline = time.monotonic() + 2.0
+        for p in mine:
+            p.join(max(deadline - time.monotonic(), 0.0))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
 
     def handler(signum: int, frame: Any) -> None:
-        for p in multiprocessing.active_children():
-            if p.pid not in before:
-                p.terminate()
-        raise KeyboardInterrupt
+        if os.getpid() != parent:  # a forked worker
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        if local_pool:
+            stop_children()
+        exc = KeyboardInterrupt()
+        exc.signum = signum  # type: ignore[attr-defined]  # the CLI exits 128 + signum
+        raise exc
 
-    old = signal.signal(signal.SIGINT, handler)
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, old)
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def _space(rules: Any) -> list[str]:
