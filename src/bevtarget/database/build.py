@@ -38,6 +38,7 @@ from bevtarget.database import store
 from bevtarget.database.job import _jsonable, default_settings, simulate_architecture
 from bevtarget.errors import InputError
 from bevtarget.parallel import check_scheduler, default_workers, map_unordered
+from bevtarget.procedures.gate import GATE_VERSION
 from bevtarget.procedures.status import FIGURE_LABELS, PROCEDURES
 
 ProgressCallback = Callable[[int, int], None]
@@ -116,7 +117,9 @@ def build_settings(rules: Any = None, settings: dict[str, Any] | None = None,
     bad = [n for n in names if n not in PROCEDURES]
     if bad:
         raise InputError(f"tests: unknown procedure(s) {', '.join(bad)}; available: {', '.join(PROCEDURES)}")
-    return {"procedures": procs, "tests": names, "space": _rules_json(rules)}
+    # the result gate decides which figures are NULL (with a reason in the 'reasons' column): a file
+    # built before it, or with another version of it, is refused for resume like other settings
+    return {"procedures": procs, "tests": names, "space": _rules_json(rules), "result_gate": GATE_VERSION}
 
 
 def _canonical(obj: Any) -> str:

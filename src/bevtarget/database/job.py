@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 import bevtarget
+from bevtarget.procedures.gate import INVALID_PREFIX
 from bevtarget.procedures.status import PROCEDURES, run_status
 
 _CATALOG: Any = None
@@ -130,7 +131,10 @@ def simulate_architecture(code: str, settings: dict[str, Any] | None = None,
             errors.append(f"parameters: {_error_text(exc)}")
         vehicle = compose_vehicle(arch, catalog)
         figures, reasons, info = _status(vehicle, settings, tests, errors)
-        row.update({k: _num(v) for k, v in figures.items()})  # the simulated figure wins a name clash
+        for k, v in figures.items():  # the simulated figure wins a name clash
+            row[k] = _num(v)
+            if row[k] is None and v is not None:  # the gate never lets this through; never silent anyway
+                reasons.setdefault(k, f"{INVALID_PREFIX}{k} is not a finite number")
         row["_figure_keys"] = tuple(figures)
     except Exception as exc:
         errors.append(_error_text(exc))

@@ -5,7 +5,8 @@ One file, two tables:
 ``architectures``
     one row per architecture, primary key ``code``. Column groups: the 13 code fields
     (INTEGER), the architecture parameters, every status figure (DOUBLE, NULL when not
-    reached), then bookkeeping (``reasons`` JSON text figure -> why, ``info`` JSON text,
+    reached or withheld by the result gate, ``procedures.gate``: its reason in ``reasons``
+    then starts with "not valid: "), then bookkeeping (``reasons`` JSON text figure -> why, ``info`` JSON text,
     ``status`` 'ok'|'failed', ``error``, ``elapsed_ms``, ``computed_at``). Columns are
     added on first sight of a new key (``ALTER TABLE ... ADD COLUMN``), so a new figure in
     a later model version never breaks an old file.

@@ -46,6 +46,7 @@ from typing import Any
 
 import numpy as np
 
+GATE_VERSION = "1"  # recorded in database builds: a change of the rules below bumps it
 INVALID_PREFIX = "not valid: "
 SPEED_BAND_KMH = 2.0  # GTR 15 Annex 6 §2.6.8.3: ±2.0 km/h ...
 SPEED_BAND_S = 1.0  # ... around the highest / lowest point of the trace within ±1.0 s

@@ -146,6 +146,7 @@ class PriorityResult:
     top3: pd.DataFrame
     edges: dict[str, list[float]]
     n_reference: int
+    missing: dict[str, int] = field(default_factory=dict)  # dimension -> rows without a value (never kept)
 
     @property
     def codes(self) -> list[str]:
@@ -160,13 +161,17 @@ class PriorityResult:
             e = self.edges[dim]
             lines.append(f"  {dim} ({label(col)}): parts {e[0]:.4g} | {e[1]:.4g} | {e[2]:.4g} | {e[3]:.4g}; "
                          f"levels kept {kept[dim]}")
+        for dim, n in self.missing.items():
+            lines.append(f"  {n} architectures have no {dim} value (not reached or withheld as not valid): "
+                         "never kept, scored 0 on it.")
         lines.append(f"{len(self.kept)} of {len(self.table)} architectures kept.")
         return lines
 
     def to_json_dict(self) -> dict[str, Any]:
         return {"priorities": self.priorities.as_dict(), "method": self.method, "edges": self.edges,
                 "kept_levels": self.priorities.kept_levels(), "n_reference": self.n_reference,
-                "count": len(self.kept), "n_input": len(self.table), "summary": self.summary(),
+                "count": len(self.kept), "n_input": len(self.table), "missing": self.missing,
+                "summary": self.summary(),
                 "architectures": _records(self.kept),
                 "top3": {str(c): [bool(x) for x in self.top3[c]] for c in self.top3.columns if self.top3[c].any()},
                 "clusters": _records(self.table[["code", "performance_level", "range_level", "price_level",
@@ -261,11 +266,14 @@ def apply_priorities(df: pd.DataFrame, priorities: Priorities, method: Method = 
     score_num = np.zeros(len(table))
     weights = 0.0
     kept = np.ones(len(table), bool)
+    missing: dict[str, int] = {}
     pr = priorities.as_dict()
     for dim, (col, sign) in DIMENSIONS.items():
         e = _edges(pd.to_numeric(ref[col], errors="coerce").to_numpy(float), method)
         edges[dim] = e
         v = pd.to_numeric(table[col], errors="coerce").to_numpy(float)
+        if (nm := int((~np.isfinite(v)).sum())):
+            missing[dim] = nm
         lv = _levels(v, e, sign)
         table[f"{dim}_level"] = lv
         kept &= lv >= pr[dim]
@@ -280,4 +288,4 @@ def apply_priorities(df: pd.DataFrame, priorities: Priorities, method: Method = 
     k.insert(0, "rank", np.arange(1, len(k) + 1))
     shown = list(dict.fromkeys([c for s in sections_of(k.columns).values() for c in s] + ["score"]))
     flags = top3_flags(k, [c for c in shown if c in k.columns])
-    return PriorityResult(priorities, method, table, k, flags, edges, len(ref))
+    return PriorityResult(priorities, method, table, k, flags, edges, len(ref), missing)

@@ -19,6 +19,7 @@ out, and the nearest misses (the architectures closest to meeting every target).
 from __future__ import annotations
 
 import difflib
+import json
 import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
@@ -30,6 +31,7 @@ import pandas as pd
 from bevtarget.architecture import MAIN_PARAMETERS
 from bevtarget.architecture import PARAMETER_LABELS as _ARCH_LABELS
 from bevtarget.errors import InputError
+from bevtarget.procedures.gate import INVALID_PREFIX
 from bevtarget.procedures.status import FIGURE_LABELS
 
 Stage = Literal["research", "validation"]
@@ -353,6 +355,7 @@ class ResearchResult:
     most_excluding: str | None
     nearest: pd.DataFrame
     sort_by: list[str] = field(default_factory=list)
+    withheld: dict[str, int] = field(default_factory=dict)  # target key -> rows excluded as "not valid"
 
     @property
     def codes(self) -> list[str]:
@@ -363,6 +366,9 @@ class ResearchResult:
         lines = [f"{self.count} of {self.n_total} architectures meet every research target."]
         if self.n_failed:
             lines.append(f"{self.n_failed} architectures were skipped because their simulation failed.")
+        for k, n in self.withheld.items():
+            lines.append(f"{n} architectures were excluded on '{k}' because the result gate withheld it "
+                         "(not valid: see the 'reasons' column).")
         if self.most_excluding is not None and self.exclusions.get(self.most_excluding, 0) > 0:
             t = self.targets[self.most_excluding]
             lines.append(
@@ -387,7 +393,7 @@ class ResearchResult:
             "targets": self.targets.to_records(),
             "count": self.count, "n_total": self.n_total, "n_failed": self.n_failed,
             "exclusions": self.exclusions, "only_excluded_by": self.only_excluded_by,
-            "most_excluding": self.most_excluding, "summary": self.summary(),
+            "most_excluding": self.most_excluding, "withheld": self.withheld, "summary": self.summary(),
             "sections": self.sections, "sort_by": self.sort_by,
             "nearest": _records(self.nearest),
         }
@@ -419,6 +425,30 @@ def sections_of(columns: Iterable[str]) -> dict[str, list[str]]:
     results += [c for c in FIGURE_LABELS if c in cols and c not in results and c not in params]
     rest = [c for c in cols if c not in ids and c not in params and c not in results]
     return {"Components IDs": ids, "Main parameters": params + rest, "Performance and range results": results}
+
+
+def withheld_counts(db: pd.DataFrame, keys: Iterable[str]) -> dict[str, int]:
+    """Key -> rows of ``db`` whose value of that key was withheld by the result gate
+    (NULL with a reason starting "not valid: " in the ``reasons`` JSON column).
+
+    Such a row never meets a target on the key; this says how many were excluded that way,
+    so a withheld value is never dropped silently.
+    """
+    keys = list(keys)
+    out = {k: 0 for k in keys}
+    if "reasons" not in db.columns or not keys:
+        return out
+    for raw in db["reasons"]:
+        if not raw or not isinstance(raw, str) or INVALID_PREFIX not in raw:
+            continue
+        try:
+            d = json.loads(raw)
+        except ValueError:
+            continue
+        for k in keys:
+            if str(d.get(k, "")).startswith(INVALID_PREFIX):
+                out[k] += 1
+    return out
 
 
 def _ok_rows(db: pd.DataFrame) -> tuple[pd.DataFrame, int]:
@@ -491,6 +521,7 @@ def find_architectures(db: pd.DataFrame, targets: Targets = DEFAULT_TARGETS,
                 others &= m2
         only[k] = int((others & ~meets[k]).sum())
     most = max(exclusions, key=lambda k: exclusions[k]) if exclusions else None
+    withheld = {k: v for k, v in withheld_counts(ok_db, [t.key for t in research]).items() if v}
 
     secs = sections_of(ok_db.columns)
     ordered = [c for s in secs.values() for c in s]
@@ -525,7 +556,7 @@ def find_architectures(db: pd.DataFrame, targets: Targets = DEFAULT_TARGETS,
         near[f"{t.key}_miss"] = miss_cols[t.key][order]
     return ResearchResult(research, table, {s: [c for c in cs if c in table.columns] for s, cs in secs.items()},
                           int(all_ok.sum()), n, n_failed, exclusions, only, most, near.reset_index(drop=True),
-                          [("" if a else "-") + k for k, a in sort_spec])
+                          [("" if a else "-") + k for k, a in sort_spec], withheld)
 
 
 def parse_target_option(text: str) -> tuple[str, float | None, float | None]:
