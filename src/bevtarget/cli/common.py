@@ -17,8 +17,8 @@ from rich.console import Console
 from rich.markup import escape
 
 from bevtarget.errors import InputError
-from bevtarget.procedures.gate import EXIT_INVALID as _EXIT_INVALID
 from bevtarget.io.jsonsafe import json_safe
+from bevtarget.procedures.gate import EXIT_INVALID as _EXIT_INVALID
 
 console = Console()
 err_console = Console(stderr=True)

@@ -9,7 +9,14 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from bevtarget.cli.common import ALLOW_INVALID_HELP, check_out_dir, console, print_json, report_invalid, user_errors
+from bevtarget.cli.common import (
+    ALLOW_INVALID_HELP,
+    check_out_dir,
+    console,
+    print_json,
+    report_invalid,
+    user_errors,
+)
 from bevtarget.cli.common import fmt_value as _fmt
 from bevtarget.procedures.status import PROCEDURES, run_status
 

@@ -54,7 +54,7 @@ the top 3 for each row"), for every shown figure with a better direction
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np

@@ -1,0 +1,97 @@
+"""Every OS error and every bad address a user can give: exit code != 0, one line on stderr
+naming the path and the problem, never a traceback; no folder left behind."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+LONG = "s" * 300
+
+
+def _run(*args: str, home: Path, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "BEVTARGET_HOME": str(home)}
+    return subprocess.run([sys.executable, "-c", "from bevtarget.cli import main; main()", *args], env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def _clean_error(res: subprocess.CompletedProcess[str], *words: str) -> None:
+    assert res.returncode not in (0, None), res.stdout
+    assert "Traceback" not in res.stderr and "Traceback" not in res.stdout
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    err = [ln for ln in lines if ln.startswith("error:")]
+    assert len(err) == 1, res.stderr
+    for w in words:
+        assert w in err[0], (w, err[0])
+
+
+def test_out_is_an_existing_file(tmp_path: Path) -> None:
+    f = tmp_path / "taken"
+    f.write_text("x")
+    res = _run("status", "sedan", "--tests", "top_speed", "--out", str(f), home=tmp_path)
+    _clean_error(res, str(f), "not a folder")
+    assert res.returncode == 2
+
+
+def test_out_under_a_file_and_in_proc(tmp_path: Path) -> None:
+    f = tmp_path / "taken"
+    f.write_text("x")
+    res = _run("status", "sedan", "--tests", "top_speed", "--out", str(f / "sub"), home=tmp_path)
+    _clean_error(res, str(f))
+    res = _run("status", "sedan", "--tests", "top_speed", "--out", "/proc/bevtarget_out", home=tmp_path)
+    _clean_error(res, "/proc/bevtarget_out")
+
+
+def test_out_with_a_name_too_long(tmp_path: Path) -> None:
+    res = _run("status", "sedan", "--tests", "top_speed", "--out", str(tmp_path / LONG), home=tmp_path)
+    _clean_error(res, "too long")
+
+
+def test_db_export_into_proc(tmp_path: Path) -> None:
+    res = _run("db", "export", "--out", "/proc/bevtarget.csv", "--db", str(tmp_path / "none.duckdb"), home=tmp_path)
+    _clean_error(res)
+    assert not (tmp_path / "none.duckdb").exists()
+
+
+def test_study_name_of_300_characters(tmp_path: Path) -> None:
+    res = _run("targets", LONG, "--studies", str(tmp_path / "st"), "--db", str(tmp_path / "no.duckdb"), home=tmp_path)
+    _clean_error(res)
+    assert not any((tmp_path / "st").glob("*")) if (tmp_path / "st").exists() else True
+
+
+def test_failed_targets_run_leaves_no_study_folder(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.duckdb"
+    bad.write_text("this is not a database")
+    studies = tmp_path / "studies"
+    res = _run("targets", "newstudy", "--db", str(bad), "--studies", str(studies), home=tmp_path)
+    _clean_error(res, str(bad))
+    assert not (studies / "newstudy").exists()
+
+
+@pytest.mark.parametrize("code", ["522221101102²", "5222211011021²", "５222211011021"])
+def test_architecture_code_with_a_non_ascii_digit(tmp_path: Path, code: str) -> None:
+    res = _run("architecture", "show", code, home=tmp_path)
+    _clean_error(res, "not a digit")
+    res = _run("status", code, "--tests", "top_speed", home=tmp_path)
+    _clean_error(res)
+
+
+def test_bogus_scheduler(tmp_path: Path) -> None:
+    db = tmp_path / "s.duckdb"
+    res = _run("db", "build", "--db", str(db), "--scheduler", "bogus", "--limit", "2", home=tmp_path)
+    _clean_error(res, "bogus", "tcp://")
+    assert not db.exists()
+
+
+def test_unreachable_scheduler_fails_fast(tmp_path: Path) -> None:
+    t0 = time.monotonic()
+    res = _run("db", "build", "--db", str(tmp_path / "u.duckdb"), "--scheduler", "tcp://127.0.0.1:9", "--limit", "2",
+               home=tmp_path)
+    took = time.monotonic() - t0
+    _clean_error(res, "tcp://127.0.0.1:9", "5 s")
+    assert took < 15, took  # 5 s connect timeout plus start-up, not Dask's 20-30 s
