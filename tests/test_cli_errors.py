@@ -52,10 +52,28 @@ def test_out_with_a_name_too_long(tmp_path: Path) -> None:
     _clean_error(res, "too long")
 
 
-def test_db_export_into_proc(tmp_path: Path) -> None:
-    res = _run("db", "export", "--out", "/proc/bevtarget.csv", "--db", str(tmp_path / "none.duckdb"), home=tmp_path)
-    _clean_error(res)
-    assert not (tmp_path / "none.duckdb").exists()
+@pytest.fixture(scope="module")
+def empty_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from bevtarget.database import build_database
+
+    path = tmp_path_factory.mktemp("db") / "empty.duckdb"
+    build_database(path, workers=1, progress=False, limit=0)  # tables and metadata, no rows
+    return path
+
+
+@pytest.mark.parametrize("out", ["/proc/bevtarget.csv", "/proc/bevtarget.xlsx", "/proc/sys/bevtarget.parquet"])
+def test_db_export_into_proc(tmp_path: Path, empty_db: Path, out: str) -> None:
+    res = _run("db", "export", "--out", out, "--db", str(empty_db), home=tmp_path)
+    _clean_error(res, out.rsplit("/", 1)[0])
+
+
+def test_db_export_under_a_file_or_onto_a_folder(tmp_path: Path, empty_db: Path) -> None:
+    f = tmp_path / "taken"
+    f.write_text("x")
+    res = _run("db", "export", "--out", str(f / "x.csv"), "--db", str(empty_db), home=tmp_path)
+    _clean_error(res, str(f), "not a folder")
+    res = _run("db", "export", "--out", str(tmp_path), "--db", str(empty_db), home=tmp_path)
+    _clean_error(res, str(tmp_path), "is a folder")
 
 
 def test_study_name_of_300_characters(tmp_path: Path) -> None:

@@ -89,6 +89,22 @@ def check_out_dir(path: Path, option: str = "--out") -> None:
     check_name_lengths(p, option)
 
 
+def check_out_file(path: Path, option: str = "--out") -> None:
+    """Refuse an output file that cannot be written, before any work: an existing folder, a
+    place under a file, a parent that is not writable, a name too long for the file system."""
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{option} {p}: is a folder; give a file name")
+    anc = p.parent
+    while not anc.exists() and anc != anc.parent:
+        anc = anc.parent
+    if not anc.is_dir():
+        raise InputError(f"{option} {p}: {anc} is a file, not a folder")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {p}: cannot write there, {anc} is not writable")
+    check_name_lengths(p, option)
+
+
 def check_name_lengths(path: Path, option: str) -> None:
     """Refuse a path with a component longer than the file system's limit (ENAMETOOLONG)."""
     try:

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import typer
 
-from bevtarget.cli.common import console, err_console, interrupt_exit, print_json, user_errors
+from bevtarget.cli.common import check_out_file, console, err_console, interrupt_exit, print_json, user_errors
+from bevtarget.errors import InputError
 
 db_app = typer.Typer(
     name="db",
@@ -107,9 +108,16 @@ def export(
                                "'columns' (one per column, as thesis Table 12)"),
 ) -> None:
     """Write the database as Parquet, CSV or an Excel workbook (codes / main parameters / results)."""
+    import duckdb
+
     from bevtarget.database import export_database
 
-    path = export_database(out, fmt, db, layout=layout)
+    check_out_file(out, "--out")
+    try:
+        path = export_database(out, fmt, db, layout=layout)
+    except duckdb.Error as exc:  # DuckDB's own I/O errors are not OSError
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(f"--out {out}: cannot write it: {first}") from None
     console.print(f"wrote {path}", highlight=False, soft_wrap=True)
 
 

@@ -360,6 +360,11 @@ def pareto_front(vehicle: Vehicle | str, params: Sequence[str] | Mapping[str, tu
                     row[o.key] = v
                     F[i, j] = o.sign * v if np.isfinite(v) else 1e12
                 feasible = err is None
+                no_value = [o.key for o in objs if not np.isfinite(row[o.key])]
+                if no_value and err is None:  # a withheld (or unreached) objective never enters the front
+                    why = ev.reasons.get(i, {})
+                    err = "; ".join(f"no value for {k}: {why.get(k, 'no value')}" for k in no_value)
+                    feasible = False
                 for j, t in enumerate(tgts):
                     m = t.margin(vals.get(t.key))
                     row[f"margin: {t}"] = m
@@ -393,6 +398,11 @@ def pareto_front(vehicle: Vehicle | str, params: Sequence[str] | Mapping[str, tu
     n_eval = int(res.algorithm.evaluator.n_eval) if res.algorithm is not None else len(hist)
     if front.empty:
         notes.append("no evaluated candidate meets every target: widen the bounds or relax the targets")
+    if len(hist) and "error" in hist:
+        n_nv = int(hist["error"].astype(str).str.startswith("no value for").sum())
+        if n_nv:
+            notes.append(f"{n_nv} evaluated candidates had no value for an objective (not reached or withheld "
+                         "as not valid): marked infeasible, see the 'error' column of the history")
     return ParetoResult(tuple(objs), tuple(tgts), tuple(pnames), choices, front, hist, n_eval, n_gen, pop_size,
                         seed, time.perf_counter() - t0, base.name, coupled, tuple(notes), base)
 

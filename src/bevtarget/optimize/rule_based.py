@@ -308,9 +308,12 @@ def rule_based(vehicle: Vehicle | str, changes_pct: Mapping[str, float], *,
     base = run_status(v)
     t0 = time.perf_counter()
     total, notes = model.predict_changes_pct(applied_pct)
-    pred = {o: (base.figures.get(o) or np.nan) * (1 + total[k] / 100.0) for k, o in enumerate(model.outputs)}
+    pred = {o: (np.nan if base.figures.get(o) is None else base.figures[o]) * (1 + total[k] / 100.0)
+            for k, o in enumerate(model.outputs)}
     predict_ms = 1000.0 * (time.perf_counter() - t0)
     notes = list(ch.notes) + notes
+    notes += [f"baseline {o} withheld, no prediction: {why}" for o, why in base.invalid_reasons.items()
+              if o in model.outputs]
     if sensitivity.coupled != coupled:
         notes.append(f"the sensitivity data is {'coupled' if sensitivity.coupled else 'decoupled'} but the change "
                      f"is {'coupled' if coupled else 'decoupled'}")

@@ -43,6 +43,7 @@ import numpy as np
 import pandas as pd
 
 from bevtarget.errors import InputError
+from bevtarget.procedures.gate import withheld_counts
 from bevtarget.sensitivity.evaluate import figure_label
 from bevtarget.vehicle.schema import Vehicle
 
@@ -458,7 +459,13 @@ def fit_surrogate(db: pd.DataFrame | str | Path | None = None, figures: Sequence
         test_pred[f] = np.column_stack([e_test / tp[:, 0], e_test / tp[:, 2], e_test / tp[:, 1]])
         notes[f] = f"usable energy / predicted {c}"
     acc = []
+    withheld = withheld_counts(df, figs)
     for f in figs:
+        n_none = int(df[f].isna().sum())
+        if n_none:  # rows without a value are left out of the fit and the test: say so
+            extra = (f"{n_none} rows without a value excluded ({withheld[f]} withheld as not valid, "
+                     "the rest not reached)")
+            notes[f] = f"{notes[f]}; {extra}" if notes.get(f) else extra
         y = df.loc[~train, f].astype(float).to_numpy()
         tp = test_pred.get(f)
         ok = np.isfinite(y) & (np.isfinite(tp[:, 0]) if tp is not None else False)

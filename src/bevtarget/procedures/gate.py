@@ -256,3 +256,29 @@ def gate(figures: Mapping[str, Any], reasons: Mapping[str, str] | None = None, *
 def invalid_reasons(reasons: Mapping[str, str]) -> dict[str, str]:
     """The reasons that withhold a figure for validity (not the ones of a target not reached)."""
     return {k: r for k, r in reasons.items() if r.startswith(INVALID_PREFIX)}
+
+
+def withheld_counts(table: Any, keys: Any) -> dict[str, int]:
+    """Key -> rows of a database table (a DataFrame with the ``reasons`` JSON column) whose
+    value of that key was withheld by the gate (NULL with a reason starting ``INVALID_PREFIX``).
+
+    Consumers of the database (targets, priorities, surrogate) report these counts: a
+    withheld value is excluded, never used or dropped silently.
+    """
+    import json
+
+    keys = list(keys)
+    out = {k: 0 for k in keys}
+    if not keys or "reasons" not in getattr(table, "columns", ()):
+        return out
+    for raw in table["reasons"]:
+        if not isinstance(raw, str) or INVALID_PREFIX not in raw:
+            continue
+        try:
+            d = json.loads(raw)
+        except ValueError:
+            continue
+        for k in keys:
+            if str(d.get(k, "")).startswith(INVALID_PREFIX):
+                out[k] += 1
+    return out

@@ -2,9 +2,10 @@
 
 Row ``X[i]`` holds relative changes (fractions, 0.03 = +3 %) of the D design
 parameters; column ``Y[:, k]`` the status figure ``outputs[k]`` in its own unit (the
-figure key's suffix). A figure that is not reached (``None`` in the status) or a row
-that gives an invalid vehicle is ``NaN``; :func:`evaluate_detailed` also returns the
-changes actually applied (integer parameters are rounded) and the errors.
+figure key's suffix). A figure that is not reached or withheld by the result gate
+(``None`` in the status) or a row that gives an invalid vehicle is ``NaN``;
+:func:`evaluate_detailed` also returns the changes actually applied (integer parameters
+are rounded), the errors and the reason of every NaN (``Evaluation.nan_report()``).
 
 Only the procedures whose figures are asked run (``run_status(v, tests=...)``), and the
 rows go through :func:`bevtarget.parallel.map_unordered`, the executor of the database
@@ -20,7 +21,7 @@ import json
 import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,7 @@ import numpy as np
 
 from bevtarget.errors import InputError
 from bevtarget.parallel import map_unordered
+from bevtarget.procedures.gate import INVALID_PREFIX
 from bevtarget.procedures.status import FIGURE_LABELS, PROCEDURES, Status, run_status
 from bevtarget.sensitivity.parameters import Parameter, apply_changes, resolve_parameters
 from bevtarget.vehicle.load import load_vehicle
@@ -125,8 +127,11 @@ class _Context:
     coupled: bool
 
 
-def _run_job(ctx: _Context, job: tuple[int, np.ndarray]) -> tuple[np.ndarray, np.ndarray, str | None]:
-    """One row: apply the changes to vehicle ``job[0]``, run the needed procedures."""
+def _run_job(ctx: _Context, job: tuple[int, np.ndarray]) -> tuple[np.ndarray, np.ndarray, str | None, dict[str, str]]:
+    """One row: apply the changes to vehicle ``job[0]``, run the needed procedures.
+
+    Returns Y row, applied changes, the error (or None) and, for every output that is NaN,
+    why (the status's reason: not reached, or withheld by the result gate)."""
     vi, x = job
     y = np.full(len(ctx.outputs), np.nan)
     applied = np.full(len(ctx.params), np.nan)
@@ -136,14 +141,17 @@ def _run_job(ctx: _Context, job: tuple[int, np.ndarray]) -> tuple[np.ndarray, np
         applied[:] = [ch.applied.get(p, 0.0) for p in ctx.params]
         st = run_status(ch.vehicle, tests=list(ctx.tests))
     except InputError as exc:
-        return y, applied, " ".join(exc.problems)
+        return y, applied, " ".join(exc.problems), {}
     except Exception as exc:  # a simulation failure is reported per row, not fatal for the batch
-        return y, applied, f"{type(exc).__name__}: {exc}"
+        return y, applied, f"{type(exc).__name__}: {exc}", {}
+    why: dict[str, str] = {}
     for k, o in enumerate(ctx.outputs):
         v = st.figures.get(o)
         if v is not None:
             y[k] = float(v)
-    return y, applied, None
+        else:
+            why[o] = st.reasons.get(o, "no value")
+    return y, applied, None, why
 
 
 @dataclass(frozen=True)
@@ -157,6 +165,23 @@ class Evaluation:
     params: tuple[str, ...]
     tests: tuple[str, ...]
     elapsed_s: float
+    reasons: dict[int, dict[str, str]] = field(default_factory=dict)  # row -> output -> why it is NaN
+
+    def nan_report(self) -> list[str]:
+        """One line per output with NaN rows: how many, how many withheld as not valid, an example reason.
+
+        Every consumer of ``Y`` adds these lines to its notes: a NaN is never averaged away silently.
+        """
+        lines = []
+        for k, o in enumerate(self.outputs):
+            bad = np.flatnonzero(~np.isfinite(self.Y[:, k]))
+            if bad.size == 0:
+                continue
+            why = [self.reasons.get(int(i), {}).get(o) or self.errors.get(int(i), "no value") for i in bad]
+            invalid = sum(1 for w in why if w.startswith(INVALID_PREFIX))
+            lines.append(f"{o}: {bad.size} of {len(self.Y)} samples have no value ({invalid} withheld as not "
+                         f"valid), e.g. row {int(bad[0])}: {why[0]}")
+        return lines
 
 
 def _key(ctx: _Context, vis: np.ndarray, X: np.ndarray) -> str:
@@ -169,10 +194,11 @@ def _key(ctx: _Context, vis: np.ndarray, X: np.ndarray) -> str:
 
 
 def _save_checkpoint(path: Path, key: str, Y: np.ndarray, A: np.ndarray, done: np.ndarray,
-                     errors: dict[int, str]) -> None:
+                     errors: dict[int, str], reasons: dict[int, dict[str, str]] | None = None) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez(tmp, key=np.array(key), Y=Y, A=A, done=done, errors=np.array(json.dumps(errors)))
+    np.savez(tmp, key=np.array(key), Y=Y, A=A, done=done, errors=np.array(json.dumps(errors)),
+             reasons=np.array(json.dumps(reasons or {})))
     os.replace(tmp, path)
 
 
@@ -184,7 +210,8 @@ def _load_checkpoint(path: Path, key: str, shape_y: tuple[int, int], shape_a: tu
         if str(d["key"]) != key or d["Y"].shape != shape_y or d["A"].shape != shape_a:
             return None
         errs = {int(k): v for k, v in json.loads(str(d["errors"])).items()}
-        return d["Y"].copy(), d["A"].copy(), d["done"].copy(), errs
+        why = {int(k): v for k, v in json.loads(str(d["reasons"])).items()} if "reasons" in d else {}
+        return d["Y"].copy(), d["A"].copy(), d["done"].copy(), errs, why
     except (OSError, ValueError, KeyError):
         return None
 
@@ -207,13 +234,14 @@ def run_jobs(vehicles: Sequence[Vehicle], vehicle_index: np.ndarray, X: np.ndarr
     A = np.full((n, d), np.nan)
     done = np.zeros(n, dtype=bool)
     errors: dict[int, str] = {}
+    reasons: dict[int, dict[str, str]] = {}
     key = ""
     if checkpoint is not None:
         checkpoint = Path(checkpoint)
         key = _key(ctx, vis, X)
         got = _load_checkpoint(checkpoint, key, Y.shape, A.shape)
         if got is not None:
-            Y, A, done, errors = got
+            Y, A, done, errors, reasons = got
     todo = np.flatnonzero(~done)
     bar = Progress(progress, n, description)
     if done.any():
@@ -225,20 +253,23 @@ def run_jobs(vehicles: Sequence[Vehicle], vehicle_index: np.ndarray, X: np.ndarr
     try:
         fn = functools.partial(_run_job, ctx)
         items = [(int(vis[i]), X[i]) for i in todo]
-        for j, (y, a, err) in map_unordered(fn, items, workers=workers, scheduler=scheduler, chunk_size=chunk_size):
+        for j, (y, a, err, why) in map_unordered(fn, items, workers=workers, scheduler=scheduler,
+                                                  chunk_size=chunk_size):
             i = int(todo[j])
             Y[i], A[i], done[i] = y, a, True
             if err:
                 errors[i] = err
+            if why:
+                reasons[i] = why
             bar.advance()
             if checkpoint is not None and time.perf_counter() - last_save > 5.0:
-                _save_checkpoint(checkpoint, key, Y, A, done, errors)
+                _save_checkpoint(checkpoint, key, Y, A, done, errors, reasons)
                 last_save = time.perf_counter()
     finally:
         bar.close()
         if checkpoint is not None:
-            _save_checkpoint(checkpoint, key, Y, A, done, errors)
-    return Evaluation(Y, A, errors, tuple(outputs), tuple(params), tests, time.perf_counter() - t0)
+            _save_checkpoint(checkpoint, key, Y, A, done, errors, reasons)
+    return Evaluation(Y, A, errors, tuple(outputs), tuple(params), tests, time.perf_counter() - t0, reasons)
 
 
 def evaluate_detailed(base_vehicle: Vehicle | str, X: np.ndarray, params: Sequence[str | Parameter],

@@ -323,6 +323,8 @@ def vehicle_sobol(vehicle: Vehicle | str, outputs: Sequence[str], params: Sequen
     notes = list(res.notes)
     if model.last is not None and model.last.errors:
         notes.append(f"{len(model.last.errors)} samples failed, e.g. {next(iter(model.last.errors.values()))}")
+    if model.last is not None:
+        notes.extend(model.last.nan_report())
     notes.append("coupled: cell-count changes carry their pack mass into the curb mass" if coupled
                  else "decoupled: cell-count changes keep the curb mass")
     return SobolResult(res.problem, res.outputs, res.n_base, res.n_evaluations, res.indices, res.second_order,
@@ -341,6 +343,8 @@ def vehicle_morris(vehicle: Vehicle | str, outputs: Sequence[str], params: Seque
     notes = list(res.notes)
     if model.last is not None and model.last.errors:
         notes.append(f"{len(model.last.errors)} samples failed, e.g. {next(iter(model.last.errors.values()))}")
+    if model.last is not None:
+        notes.extend(model.last.nan_report())
     return MorrisResult(res.problem, res.outputs, res.trajectories, res.n_evaluations, res.indices, tuple(notes),
                         res.elapsed_s, seed)
 

@@ -118,7 +118,8 @@ class UnivariateResult:
             return df[df["vehicle"] == vehicle][["parameter", "requested_pct", "figure", "applied_pct",
                                                  "change_pct"]]
         g = df.groupby(["parameter", "requested_pct", "figure"], sort=False)
-        return g[["applied_pct", "change_pct"]].mean().reset_index()
+        # a vehicle without a value makes the mean NaN: a missing value is never averaged away
+        return g[["applied_pct", "change_pct"]].agg(lambda s: s.mean(skipna=False)).reset_index()
 
     def changes(self, vehicle: str | None = None) -> pd.DataFrame:
         """%-change of every figure (columns) per parameter and variation (rows); ``vehicle=None``: the mean."""
@@ -347,6 +348,11 @@ def univariate(vehicles: Vehicle | str | Sequence[Vehicle | str], params: Sequen
                  else "decoupled: cell-count changes keep the curb mass (pack mass change neglected)")
     for k, e in errors.items():
         notes.append(f"failed: {k}: {e}")
+    for n, st in zip(names, base_status, strict=True):
+        for o, why in st.invalid_reasons.items():
+            if o in outs:
+                notes.append(f"{n}: baseline {o} withheld: {why}")
+    notes.extend(ev.nan_report())
     long = pd.DataFrame(rows)
     used = [p for p in pnames if (long["parameter"] == p).any()]
     return UnivariateResult(tuple(names), coupled, tuple(used), tuple(outs), baselines, long, tuple(notes),

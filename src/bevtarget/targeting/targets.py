@@ -19,7 +19,6 @@ out, and the nearest misses (the architectures closest to meeting every target).
 from __future__ import annotations
 
 import difflib
-import json
 import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
@@ -31,7 +30,7 @@ import pandas as pd
 from bevtarget.architecture import MAIN_PARAMETERS
 from bevtarget.architecture import PARAMETER_LABELS as _ARCH_LABELS
 from bevtarget.errors import InputError
-from bevtarget.procedures.gate import INVALID_PREFIX
+from bevtarget.procedures.gate import withheld_counts
 from bevtarget.procedures.status import FIGURE_LABELS
 
 Stage = Literal["research", "validation"]
@@ -425,30 +424,6 @@ def sections_of(columns: Iterable[str]) -> dict[str, list[str]]:
     results += [c for c in FIGURE_LABELS if c in cols and c not in results and c not in params]
     rest = [c for c in cols if c not in ids and c not in params and c not in results]
     return {"Components IDs": ids, "Main parameters": params + rest, "Performance and range results": results}
-
-
-def withheld_counts(db: pd.DataFrame, keys: Iterable[str]) -> dict[str, int]:
-    """Key -> rows of ``db`` whose value of that key was withheld by the result gate
-    (NULL with a reason starting "not valid: " in the ``reasons`` JSON column).
-
-    Such a row never meets a target on the key; this says how many were excluded that way,
-    so a withheld value is never dropped silently.
-    """
-    keys = list(keys)
-    out = {k: 0 for k in keys}
-    if "reasons" not in db.columns or not keys:
-        return out
-    for raw in db["reasons"]:
-        if not raw or not isinstance(raw, str) or INVALID_PREFIX not in raw:
-            continue
-        try:
-            d = json.loads(raw)
-        except ValueError:
-            continue
-        for k in keys:
-            if str(d.get(k, "")).startswith(INVALID_PREFIX):
-                out[k] += 1
-    return out
 
 
 def _ok_rows(db: pd.DataFrame) -> tuple[pd.DataFrame, int]:
