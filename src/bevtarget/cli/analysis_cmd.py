@@ -17,7 +17,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from bevtarget.cli.common import console, err_console, print_json, user_errors
+from bevtarget.cli.common import checked_out_dir, console, err_console, print_json, user_errors
 from bevtarget.cli.common import fmt_value as _fmt
 from bevtarget.errors import InputError
 
@@ -112,6 +112,7 @@ def register(app: typer.Typer) -> None:
     # ================================================================= sensitivity
     @sensitivity_app.command("params")
     @user_errors
+    @checked_out_dir
     def params_cmd(
         vehicle: str = typer.Argument(None, help="Show the values on this vehicle too"),
         as_json: bool = typer.Option(False, "--json", help="Print JSON"),
@@ -141,6 +142,7 @@ def register(app: typer.Typer) -> None:
 
     @sensitivity_app.command("matrix")
     @user_errors
+    @checked_out_dir
     def matrix_cmd(
         vehicles: list[str] = typer.Argument(None, help="Vehicle(s); several are averaged (the thesis averaged "
                                              "its sedan, SUV and sport)"),
@@ -232,6 +234,7 @@ def register(app: typer.Typer) -> None:
 
     @sensitivity_app.command("sobol")
     @user_errors
+    @checked_out_dir
     def sobol_cmd(
         vehicle: str = typer.Argument(..., help="Vehicle (file, example, architecture code, folder)"),
         outputs: str = typer.Option("", "--outputs", "-o", help="Comma-separated figure keys"),
@@ -267,6 +270,7 @@ def register(app: typer.Typer) -> None:
 
     @sensitivity_app.command("morris")
     @user_errors
+    @checked_out_dir
     def morris_cmd(
         vehicle: str = typer.Argument(...),
         outputs: str = typer.Option("", "--outputs", "-o", help="Comma-separated figure keys"),
@@ -301,6 +305,7 @@ def register(app: typer.Typer) -> None:
     # ================================================================= optimize
     @optimize_app.command("rule")
     @user_errors
+    @checked_out_dir
     def rule_cmd(
         vehicle: str = typer.Argument(None, help="Baseline vehicle (omit with --thesis-example)"),
         change: list[str] = typer.Option([], "--change", "-c", help="NAME=PERCENT, e.g. cx=+3 (repeatable)"),
@@ -361,6 +366,7 @@ def register(app: typer.Typer) -> None:
 
     @optimize_app.command("solve")
     @user_errors
+    @checked_out_dir
     def solve_cmd(
         vehicle: str = typer.Argument(...),
         target: list[str] = typer.Option([], "--target", "-t", help="KEY>=VALUE / KEY<=VALUE / KEY==VALUE, e.g. "
@@ -426,6 +432,7 @@ def register(app: typer.Typer) -> None:
 
     @optimize_app.command("pareto")
     @user_errors
+    @checked_out_dir
     def pareto_cmd(
         vehicle: str = typer.Argument(..., help="Baseline; an architecture code enables --choice and cost_usd"),
         param: list[str] = typer.Option([], "--param", "-p", help="NAME or NAME=LOWER:UPPER [%] (repeatable)"),
@@ -497,6 +504,7 @@ def register(app: typer.Typer) -> None:
     # ================================================================= surrogate
     @surrogate_app.command("fit")
     @user_errors
+    @checked_out_dir
     def fit_cmd(
         db: Path = typer.Option(None, "--db", help="Database file (default: the default database, built if missing)"),
         figures: str = typer.Option("", "--figures", help="Comma-separated figures (default: the main ones)"),
@@ -544,6 +552,7 @@ def register(app: typer.Typer) -> None:
 
     @surrogate_app.command("predict")
     @user_errors
+    @checked_out_dir
     def predict_cmd(
         code: str = typer.Argument(..., help="Architecture code, e.g. 5222211011021"),
         set_: list[str] = typer.Option([], "--set", help="NAME=VALUE, the parameter's new absolute value, e.g. "

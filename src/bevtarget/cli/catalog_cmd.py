@@ -15,7 +15,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from bevtarget.architecture import PARAMETER_LABELS
-from bevtarget.cli.common import console, print_json, user_errors
+from bevtarget.cli.common import check_out_file, console, print_json, user_errors
 from bevtarget.cli.common import fmt_value as _fmt
 
 catalog_app = typer.Typer(help="The component catalog: battery packs and cells, bodies, aero, wheels, "
@@ -231,6 +231,8 @@ def _architecture_show(code: str, as_json: bool, out: Path | None) -> None:
     from bevtarget.architecture import FIELD_LABELS, architecture_parameters, compose_vehicle, parse_code
     from bevtarget.catalog import load_catalog
 
+    if out is not None:
+        check_out_file(out, "--out")
     cat = load_catalog()
     arch = parse_code(code, cat)
     v = compose_vehicle(arch, cat)

@@ -89,6 +89,18 @@ def check_out_dir(path: Path, option: str = "--out") -> None:
     check_name_lengths(p, option)
 
 
+def checked_out_dir(fn: F) -> F:
+    """Check a command's ``out`` folder argument (when given) before the command does any work."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        if kwargs.get("out") is not None:
+            check_out_dir(kwargs["out"], "--out")
+        return fn(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
+
+
 def check_out_file(path: Path, option: str = "--out") -> None:
     """Refuse an output file that cannot be written, before any work: an existing folder, a
     place under a file, a parent that is not writable, a name too long for the file system."""
