@@ -4,6 +4,7 @@ naming the path and the problem, never a traceback; no folder left behind."""
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -113,3 +114,16 @@ def test_unreachable_scheduler_fails_fast(tmp_path: Path) -> None:
     took = time.monotonic() - t0
     _clean_error(res, "tcp://127.0.0.1:9", "5 s")
     assert took < 15, took  # 5 s connect timeout plus start-up, not Dask's 20-30 s
+
+
+@pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupt_is_one_line_and_128_plus_signal(tmp_path: Path, sig: int, code: int) -> None:
+    env = {**os.environ, "BEVTARGET_HOME": str(tmp_path)}
+    proc = subprocess.Popen([sys.executable, "-c", "from bevtarget.cli import main; main()", "status", "sedan"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(5.0)  # past the imports, inside the status (about 15 s)
+    assert proc.poll() is None
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and "interrupted" in err

@@ -159,3 +159,62 @@ def test_the_example_keeps_every_figure():
     s = run_status("sedan", ["wltc", "cs150", "charging"])
     assert s.valid and not s.invalid_reasons
     assert s.figures["wltc_range_km"] == pytest.approx(293.736873500679, rel=1e-9)
+
+
+def test_database_row_stores_null_and_the_reason(weak_car: Path, tmp_path: Path):
+    import duckdb
+
+    from bevtarget.database import store
+    from bevtarget.database.job import _status
+    from bevtarget.vehicle.load import load_vehicle
+
+    errors: list[str] = []
+    figures, reasons, _ = _status(load_vehicle(str(weak_car)), None, ["wltc"], errors)
+    assert not errors and figures["wltc_range_km"] is None
+    row = {"code": "9999999999999", **figures, "reasons": json.dumps(reasons), "status": "ok"}
+    path = tmp_path / "g.duckdb"
+    con = store.connect(path)
+    store.create_tables(con, {k: "DOUBLE" for k in figures})
+    store.write_rows(con, [row])
+    got = con.execute(f"SELECT wltc_range_km, reasons FROM {store.TABLE}").fetchone()
+    con.close()
+    assert got[0] is None
+    assert json.loads(got[1])["wltc_range_km"].startswith(INVALID_PREFIX)
+    con = duckdb.connect(str(path), read_only=True)
+    df = con.execute(f"SELECT * FROM {store.TABLE}").df()
+    con.close()
+    from bevtarget.targeting.targets import Target, Targets, find_architectures
+
+    res = find_architectures(df, Targets([Target("wltc_range_km", 1.0, None)]))
+    assert res.count == 0 and res.withheld == {"wltc_range_km": 1}
+    assert any("withheld" in line for line in res.summary())
+
+
+def test_evaluate_reports_why_a_sample_has_no_value():
+    from bevtarget.sensitivity.evaluate import Evaluation
+
+    ev = Evaluation(np.array([[1.0], [np.nan]]), np.zeros((2, 1)), {}, ("wltc_range_km",), ("p",), ("wltc",), 0.0,
+                    {1: {"wltc_range_km": INVALID_PREFIX + "the car does not follow the WLTC"}})
+    (line,) = ev.nan_report()
+    assert "1 of 2 samples" in line and "1 withheld as not valid" in line and "does not follow" in line
+
+
+@pytest.mark.parametrize("eff", [5.0, 1.5])
+def test_inverter_efficiency_above_one_never_gives_a_range(tmp_path: Path, eff: float):
+    """Issue 14 example 1. The strict loader may refuse the map first; if it does not, the gate must."""
+    from bevtarget.errors import InputError
+
+    d = yaml.safe_load(EXAMPLE.read_text(encoding="utf-8"))
+    emap = {"x_name": "speed_rpm", "y_name": "torque_nm", "z_name": "efficiency", "x": [0, 20000], "y": [0, 400],
+            "z": [[eff, eff], [eff, eff]]}
+    for ax in ("front", "rear"):
+        d[ax]["drive"]["inverter"]["efficiency_map"] = emap
+    p = tmp_path / "eff.yaml"
+    p.write_text(yaml.safe_dump(d, sort_keys=False), encoding="utf-8")
+    try:
+        s = run_status(str(p), ["wltc"])
+    except InputError as exc:
+        assert "efficiency" in str(exc)
+        return
+    assert s.figures["wltc_range_km"] is None and s.figures["wltc_powertrain_efficiency"] is None
+    assert "negative" in s.reasons["wltc_range_km"] and not s.valid
