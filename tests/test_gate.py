@@ -218,3 +218,22 @@ def test_inverter_efficiency_above_one_never_gives_a_range(tmp_path: Path, eff: 
         return
     assert s.figures["wltc_range_km"] is None and s.figures["wltc_powertrain_efficiency"] is None
     assert "negative" in s.reasons["wltc_range_km"] and not s.valid
+
+
+def test_a_database_built_before_the_gate_is_flagged_and_not_resumed(tmp_path: Path):
+    from bevtarget.database import build_database, database_info, store
+    from bevtarget.errors import InputError
+
+    path = tmp_path / "old.duckdb"
+    build_database(path, workers=1, progress=False, limit=0)
+    assert database_info(path)["matches_current"]
+    con = store.connect(path)
+    meta = store.read_metadata(con)
+    settings = json.loads(meta["settings"])
+    del settings["result_gate"]  # what a file of the previous release holds
+    store.write_metadata(con, {"settings": json.dumps(settings, sort_keys=True, separators=(",", ":"))})
+    con.close()
+    info = database_info(path)
+    assert not info["matches_current"] and any("result gate" in m for m in info["mismatch"])
+    with pytest.raises(InputError, match="result_gate"):
+        build_database(path, workers=1, progress=False, limit=1)

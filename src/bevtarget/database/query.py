@@ -12,6 +12,7 @@ import pandas as pd
 
 import bevtarget
 from bevtarget.database import store
+from bevtarget.procedures.gate import GATE_VERSION
 
 
 class DatabaseWarning(UserWarning):
@@ -83,6 +84,10 @@ def database_info(path: str | Path | None = None, *, check_current: bool = True)
     if check_current:
         cur = _current()
         mism = [f"{k}: file {str(meta.get(k))!r}, installed {v!r}" for k, v in cur.items() if str(meta.get(k)) != v]
+        gate_v = (meta.get("settings") or {}).get("result_gate") if isinstance(meta.get("settings"), dict) else None
+        if meta.get("settings") and gate_v != GATE_VERSION:  # built before (or with another) result gate
+            mism.append(f"result gate: file {gate_v!r}, installed {GATE_VERSION!r} (figures of runs that are not "
+                        "valid may be stored as numbers; rebuild with `bevtarget db build --force`)")
         out["matches_current"] = not mism
         out["mismatch"] = mism
     return out
