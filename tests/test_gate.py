@@ -29,9 +29,11 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "src" / "bevtarget" / "examples"
 runner = CliRunner()
 
 
-def _trace(speed_kmh: np.ndarray, ref_kmh: np.ndarray) -> Trace:
+def _trace(speed_kmh: np.ndarray, ref_kmh: np.ndarray, limiter: np.ndarray | None = None) -> Trace:
     names = [n for n, _ in L.CHANNELS]
     data = np.zeros((speed_kmh.size, len(names)))
+    if limiter is not None:
+        data[:, names.index("limiter")] = limiter
     data[:, names.index("time_s")] = np.arange(speed_kmh.size, dtype=float)
     data[:, names.index("speed_mps")] = speed_kmh / 3.6
     data[:, names.index("speed_ref_mps")] = ref_kmh / 3.6
@@ -65,6 +67,20 @@ def test_a_car_that_leaves_the_trace_has_every_figure_of_the_run_withheld():
         assert f[k] is None
         assert r[k].startswith(INVALID_PREFIX) and "does not follow the WLTC" in r[k] and "70 km/h" in r[k]
     assert f["wltc_max_speed_error_kmh"] == 0.3  # the diagnostic stays: it is the evidence
+
+
+@pytest.mark.parametrize(("seconds", "valid"), [(2, True), (3, True), (4, False), (8, False)])
+def test_short_shortfall_at_the_drive_limit_is_excused(seconds: int, valid: bool):
+    """Insufficient power for under 4 s (the PEV break-off criterion) does not void the cycle."""
+    ref = np.linspace(0.0, 120.0, 40)
+    v = ref.copy()
+    v[20:20 + seconds] -= 8.0
+    lim = np.zeros(40)
+    lim[20:20 + seconds] = 2  # motor limit
+    f, _ = gate(WLTC_FIGS, {}, traces={"wltc": _trace(np.append(v, 0.0), np.append(ref, 0.0), np.append(lim, 0))})
+    assert (f["wltc_range_km"] is not None) is valid
+    f, _ = gate(WLTC_FIGS, {}, traces={"wltc": _trace(np.append(v, 0.0), np.append(ref, 0.0))})  # not at a limit
+    assert f["wltc_range_km"] is None
 
 
 def test_an_audit_that_does_not_close_withholds_its_run():

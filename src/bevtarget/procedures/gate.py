@@ -12,12 +12,19 @@ Checks, in this order (a figure keeps the first reason it gets):
    (``FOLLOWED_TRACES``: the WLTC), the speed must stay inside the tolerance band of
    UN GTR No. 15 Annex 6 §2.6.8.3 / Reg. (EU) 2017/1151 Annex XXI Sub-Annex 6 §2.6.8.3:
    upper limit 2.0 km/h above the highest point of the trace within ±1.0 s of the given
-   time, lower limit 2.0 km/h below the lowest point within ±1.0 s. A laboratory test
-   may leave that band briefly (the regulation allows a few excursions, each under 1 s);
-   a simulated PI driver that leaves it at all did not drive the cycle (the reference
-   cars stay within 0.3 km/h of the trace itself), so every figure of the run is
-   withheld. Other runs check their own target (``cs150`` and the grade hold compare
-   the speed with a 2 km/h / 1 km/h margin and report "not reached").
+   time, lower limit 2.0 km/h below the lowest point within ±1.0 s. One exception, also
+   from the regulation: a vehicle that cannot attain the acceleration is driven with the
+   accelerator fully applied and such speed-trace violations do not void the test; here,
+   a stretch below the band while the car is at its drive limit (traction, motor or
+   battery power) is excused when it is shorter than 4 consecutive seconds, the PEV
+   break-off criterion of Reg. (EU) 2017/1151 Sub-Annex 8 §3.4.4.1.3 (a car that cannot
+   meet the trace for 4 s or more ends the range test: it did not drive the cycle).
+   A simulated PI driver that otherwise leaves the band did not drive the cycle (the
+   reference cars stay within 0.3 km/h of the trace itself), so every figure of the run
+   is withheld. (Paragraph numbers quoted from the regulation as we know it; the text
+   could not be re-read while writing this.) Other runs check their own target
+   (``cs150`` and the grade hold compare the speed with a 2 km/h / 1 km/h margin and
+   report "not reached").
 2. **The energy audit closes.** Each audit's relative residual must be at most
    ``AUDIT_REL_TOL`` = 1e-3 (the kernel closes to ~1e-7 on a WLTC and ~1e-15 on the
    other runs, so 1e-3 is four orders of magnitude of headroom and still far below any
@@ -50,6 +57,8 @@ GATE_VERSION = "1"  # recorded in database builds: a change of the rules below b
 INVALID_PREFIX = "not valid: "
 SPEED_BAND_KMH = 2.0  # GTR 15 Annex 6 §2.6.8.3: ±2.0 km/h ...
 SPEED_BAND_S = 1.0  # ... around the highest / lowest point of the trace within ±1.0 s
+BREAK_OFF_S = 4.0  # Reg. 2017/1151 Sub-Annex 8 §3.4.4.1.3: unable to meet the trace for 4 consecutive s
+DRIVE_LIMITS = (1, 2, 3)  # kernel limiter codes: traction, motor power/torque, battery power (BMS)
 AUDIT_REL_TOL = 1e-3
 EXIT_INVALID = 3  # exit code of a command that withheld a figure (documented in the CLI help)
 
@@ -103,29 +112,57 @@ def figure_bounds(key: str) -> tuple[float, float, str] | None:
     return None
 
 
+def _band(time_s: np.ndarray, ref_kmh: np.ndarray, band_kmh: float, band_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper limits [km/h] of the GTR 15 band at each sample."""
+    t = np.asarray(time_s, dtype=float)
+    dt = float(t[1] - t[0]) if t.size > 1 else 1.0
+    k = max(int(round(band_s / dt)), 0) if dt > 0 else 0
+    win = np.lib.stride_tricks.sliding_window_view(np.pad(ref_kmh, k, mode="edge"), 2 * k + 1)
+    return win.min(axis=1) - band_kmh, win.max(axis=1) + band_kmh
+
+
 def band_excursion_kmh(time_s: np.ndarray, speed_mps: np.ndarray, ref_mps: np.ndarray,
-                       band_kmh: float = SPEED_BAND_KMH, band_s: float = SPEED_BAND_S) -> float:
+                       band_kmh: float = SPEED_BAND_KMH, band_s: float = SPEED_BAND_S,
+                       excused: np.ndarray | None = None) -> float:
     """Largest distance [km/h] of the speed outside the GTR 15 tolerance band (0 inside it).
 
     The band at time t: [min(ref over t ± band_s) - band_kmh, max(ref over t ± band_s) + band_kmh].
     The reference is linear between samples, so its extremes over a window lie on samples
-    (window ends rounded to samples).
+    (window ends rounded to samples). Samples where ``excused`` is True do not count.
     """
-    t = np.asarray(time_s, dtype=float)
     v = np.asarray(speed_mps, dtype=float) * 3.6
     r = np.asarray(ref_mps, dtype=float) * 3.6
-    n = t.size
-    if n == 0:
+    if v.size == 0:
         return 0.0
     if not (np.all(np.isfinite(v)) and np.all(np.isfinite(r))):
         return math.inf
-    dt = float(t[1] - t[0]) if n > 1 else 1.0
-    k = max(int(round(band_s / dt)), 0) if dt > 0 else 0
-    win = np.lib.stride_tricks.sliding_window_view(np.pad(r, k, mode="edge"), 2 * k + 1)
-    upper = win.max(axis=1) + band_kmh
-    lower = win.min(axis=1) - band_kmh
+    lower, upper = _band(time_s, r, band_kmh, band_s)
     exc = np.maximum(np.maximum(v - upper, lower - v), 0.0)
+    if excused is not None:
+        exc = np.where(excused, 0.0, exc)
     return float(exc.max())
+
+
+def insufficient_power_excused(time_s: np.ndarray, speed_mps: np.ndarray, ref_mps: np.ndarray,
+                               limiter: np.ndarray) -> np.ndarray:
+    """Samples below the band that GTR 15 does not count against the test: the car is at its
+    drive limit (limiter code 1 traction, 2 motor, 3 battery power) -- "insufficient power",
+    accelerator fully applied -- in a stretch shorter than ``BREAK_OFF_S`` consecutive
+    seconds. A longer stretch is the PEV break-off criterion: the cycle was not driven."""
+    v = np.asarray(speed_mps, dtype=float) * 3.6
+    r = np.asarray(ref_mps, dtype=float) * 3.6
+    t = np.asarray(time_s, dtype=float)
+    lower, _ = _band(t, r, SPEED_BAND_KMH, SPEED_BAND_S)
+    cand = (v < lower) & np.isin(np.asarray(limiter), DRIVE_LIMITS)
+    out = np.zeros(v.shape, dtype=bool)
+    dt = float(t[1] - t[0]) if t.size > 1 else 1.0
+    idx = np.flatnonzero(cand)
+    if idx.size == 0:
+        return out
+    for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1):
+        if run.size * dt < BREAK_OFF_S:
+            out[run] = True
+    return out
 
 
 def _fmt(x: float) -> str:
@@ -140,7 +177,8 @@ def _run_problems(traces: Mapping[str, Any], audits: Mapping[str, Any]) -> dict[
         if tr is None:
             continue
         t, v, ref = tr["time_s"][:-1], tr["speed_mps"][:-1], tr["speed_ref_mps"][:-1]
-        exc = band_excursion_kmh(t, v, ref)
+        excused = insufficient_power_excused(t, v, ref, tr["limiter"][:-1]) if "limiter" in tr.channels else None
+        exc = band_excursion_kmh(t, v, ref, excused=excused)
         if exc > 0.0:
             err = float(np.nanmax(np.abs(v - ref)) * 3.6) if v.size else math.nan
             out[key] = (f"the car does not follow {what} (largest speed error {_fmt(err)} km/h, outside the "
