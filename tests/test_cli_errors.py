@@ -108,21 +108,42 @@ def test_bogus_scheduler(tmp_path: Path) -> None:
 
 
 def test_unreachable_scheduler_fails_fast(tmp_path: Path) -> None:
+    import distributed  # noqa: F401 - imported before the clock starts
+
+    from bevtarget.errors import InputError
+    from bevtarget.parallel import SCHEDULER_TIMEOUT_S, map_unordered
+
     t0 = time.monotonic()
+    with pytest.raises(InputError, match="cannot reach the Dask scheduler"):
+        list(map_unordered(abs, [1, 2], scheduler="tcp://127.0.0.1:9"))
+    took = time.monotonic() - t0
+    assert SCHEDULER_TIMEOUT_S <= 5.0 and took < 2 * SCHEDULER_TIMEOUT_S + 2, took  # not Dask's 20-30 s
     res = _run("db", "build", "--db", str(tmp_path / "u.duckdb"), "--scheduler", "tcp://127.0.0.1:9", "--limit", "2",
                home=tmp_path)
-    took = time.monotonic() - t0
     _clean_error(res, "tcp://127.0.0.1:9", "5 s")
-    assert took < 15, took  # 5 s connect timeout plus start-up, not Dask's 20-30 s
 
 
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupt_is_one_line_and_128_plus_signal(tmp_path: Path, sig: int, code: int) -> None:
+    import json
+
+    from bevtarget.database import store
+
+    db = tmp_path / "i.duckdb"
     env = {**os.environ, "BEVTARGET_HOME": str(tmp_path)}
-    proc = subprocess.Popen([sys.executable, "-c", "from bevtarget.cli import main; main()", "status", "sedan"],
+    proc = subprocess.Popen([sys.executable, "-c", "from bevtarget.cli import main; main()", "db", "build", "--db",
+                             str(db), "--limit", "40", "--workers", "1"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(5.0)  # past the imports, inside the status (about 15 s)
-    assert proc.poll() is None
+    pfile = store.progress_path(db)
+    t_end = time.monotonic() + 120
+    while time.monotonic() < t_end:  # the command is running (not importing): its progress file exists
+        assert proc.poll() is None, proc.communicate()
+        try:
+            if int(json.loads(pfile.read_text())["done"]) >= 1:
+                break
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.05)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code, err

@@ -14,9 +14,10 @@ Checks, in this order (a figure keeps the first reason it gets):
    upper limit 2.0 km/h above the highest point of the trace within ±1.0 s of the given
    time, lower limit 2.0 km/h below the lowest point within ±1.0 s. One exception, also
    from the regulation: a vehicle that cannot attain the acceleration is driven with the
-   accelerator fully applied and such speed-trace violations do not void the test; here,
-   a stretch below the band while the car is at its drive limit (traction, motor or
-   battery power) is excused when it is shorter than 4 consecutive seconds, the PEV
+   accelerator fully applied until it reaches the trace again, and such speed-trace
+   violations do not void the test; here, an out-of-band stretch that starts below the
+   band with the car at its drive limit (traction, motor or battery power), its catching
+   up included, is excused when it is shorter than 4 consecutive seconds, the PEV
    break-off criterion of Reg. (EU) 2017/1151 Sub-Annex 8 §3.4.4.1.3 (a car that cannot
    meet the trace for 4 s or more ends the range test: it did not drive the cycle).
    A simulated PI driver that otherwise leaves the band did not drive the cycle (the
@@ -145,22 +146,25 @@ def band_excursion_kmh(time_s: np.ndarray, speed_mps: np.ndarray, ref_mps: np.nd
 
 def insufficient_power_excused(time_s: np.ndarray, speed_mps: np.ndarray, ref_mps: np.ndarray,
                                limiter: np.ndarray) -> np.ndarray:
-    """Samples below the band that GTR 15 does not count against the test: the car is at its
-    drive limit (limiter code 1 traction, 2 motor, 3 battery power) -- "insufficient power",
-    accelerator fully applied -- in a stretch shorter than ``BREAK_OFF_S`` consecutive
-    seconds. A longer stretch is the PEV break-off criterion: the cycle was not driven."""
+    """Out-of-band samples that GTR 15 does not count against the test: a stretch that starts
+    with the car at its drive limit (limiter code 1 traction, 2 motor, 3 battery power) --
+    "insufficient power", accelerator fully applied, until the car is back on the trace,
+    its catching up included -- and is shorter than ``BREAK_OFF_S`` consecutive seconds.
+    A longer stretch is the PEV break-off criterion: the cycle was not driven."""
     v = np.asarray(speed_mps, dtype=float) * 3.6
     r = np.asarray(ref_mps, dtype=float) * 3.6
     t = np.asarray(time_s, dtype=float)
-    lower, _ = _band(t, r, SPEED_BAND_KMH, SPEED_BAND_S)
-    cand = (v < lower) & np.isin(np.asarray(limiter), DRIVE_LIMITS)
+    lim = np.asarray(limiter)
+    lower, upper = _band(t, r, SPEED_BAND_KMH, SPEED_BAND_S)
     out = np.zeros(v.shape, dtype=bool)
-    dt = float(t[1] - t[0]) if t.size > 1 else 1.0
-    idx = np.flatnonzero(cand)
+    idx = np.flatnonzero((v < lower) | (v > upper))
     if idx.size == 0:
         return out
+    dt = float(t[1] - t[0]) if t.size > 1 else 1.0
     for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1):
-        if run.size * dt < BREAK_OFF_S:
+        first = run[0]
+        at_limit = np.isin(lim[max(first - 1, 0): first + 1], DRIVE_LIMITS).any()  # the stretch starts at a limit
+        if at_limit and v[first] < lower[first] and run.size * dt < BREAK_OFF_S:
             out[run] = True
     return out
 
