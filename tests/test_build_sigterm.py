@@ -41,14 +41,15 @@ def _rows(path: Path) -> list[str]:
 def test_sigterm_stops_workers_keeps_state_and_resumes(tmp_path: Path) -> None:
     path = tmp_path / "t.duckdb"
     env = {**os.environ, "BEVTARGET_HOME": str(tmp_path)}
+    log = (tmp_path / "stderr.txt").open("wb")  # a file, not a pipe: the progress bar must never block on it
     proc = subprocess.Popen(_main("db", "build", "--db", str(path), "--limit", str(LIMIT), "--workers", "2"),
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            env=env, stdout=subprocess.DEVNULL, stderr=log)
     parent = psutil.Process(proc.pid)
     pfile = store.progress_path(path)
     children: list[psutil.Process] = []
     t_end = time.monotonic() + 120
     while time.monotonic() < t_end:  # workers running and a first row arrived
-        assert proc.poll() is None, proc.communicate()
+        assert proc.poll() is None, (tmp_path / "stderr.txt").read_bytes()
         children = parent.children(recursive=True)
         try:
             done = int(json.loads(pfile.read_text())["done"])
@@ -62,7 +63,9 @@ def test_sigterm_stops_workers_keeps_state_and_resumes(tmp_path: Path) -> None:
     children = parent.children(recursive=True)
     t0 = time.monotonic()
     proc.send_signal(signal.SIGTERM)  # the parent only: it must stop its workers itself
-    _, err = proc.communicate(timeout=60)
+    proc.wait(timeout=60)
+    log.close()
+    err = (tmp_path / "stderr.txt").read_bytes()
     assert time.monotonic() - t0 < 15, "SIGTERM did not stop the build promptly"
     assert proc.returncode == 128 + signal.SIGTERM, err
     assert b"Traceback" not in err and b"interrupted" in err

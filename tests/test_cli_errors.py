@@ -131,13 +131,13 @@ def test_interrupt_is_one_line_and_128_plus_signal(tmp_path: Path, sig: int, cod
 
     db = tmp_path / "i.duckdb"
     env = {**os.environ, "BEVTARGET_HOME": str(tmp_path)}
+    log = (tmp_path / "stderr.txt").open("w")  # a file, not a pipe: the progress bar must never block on a full pipe
     proc = subprocess.Popen([sys.executable, "-c", "from bevtarget.cli import main; main()", "db", "build", "--db",
-                             str(db), "--limit", "40", "--workers", "1"],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             str(db), "--workers", "2"], env=env, stdout=subprocess.DEVNULL, stderr=log, text=True)
     pfile = store.progress_path(db)
     t_end = time.monotonic() + 120
     while time.monotonic() < t_end:  # the command is running (not importing): its progress file exists
-        assert proc.poll() is None, proc.communicate()
+        assert proc.poll() is None, (tmp_path / "stderr.txt").read_text()
         try:
             if int(json.loads(pfile.read_text())["done"]) >= 1:
                 break
@@ -145,6 +145,8 @@ def test_interrupt_is_one_line_and_128_plus_signal(tmp_path: Path, sig: int, cod
             pass
         time.sleep(0.05)
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
+    proc.wait(timeout=60)
+    log.close()
+    err = (tmp_path / "stderr.txt").read_text()
     assert proc.returncode == code, err
     assert "Traceback" not in err and "interrupted" in err

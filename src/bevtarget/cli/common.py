@@ -65,6 +65,11 @@ def user_errors(fn: F) -> F:
         except KeyboardInterrupt as exc:
             err_console.print("[yellow]interrupted[/]", highlight=False)
             raise typer.Exit(interrupt_exit(exc)) from None
+        except RuntimeError as exc:  # DuckDB reports an interrupt inside a query this way
+            if str(exc).strip() != "Query interrupted":
+                raise
+            err_console.print("[yellow]interrupted[/]", highlight=False)
+            raise typer.Exit(EXIT_INTERRUPTED) from None
 
     return wrapper  # type: ignore[return-value]
 

@@ -262,6 +262,33 @@ def _interruptible(local_pool: bool) -> Iterator[None]:
             signal.signal(s, h)
 
 
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold Ctrl-C / SIGTERM while a batch is written, then raise them as KeyboardInterrupt.
+
+    An exception raised by a signal handler inside a DuckDB query comes out as
+    ``RuntimeError: Query interrupted`` (and may leave the connection unusable); deferring
+    it keeps every batch a whole transaction and the interrupt an interrupt.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list[int] = []
+    old = {s: signal.signal(s, lambda signum, frame: got.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    if got:
+        handler = old[got[0]]
+        if callable(handler):
+            handler(got[0], None)  # the build's handler: stops the workers and raises
+        exc = KeyboardInterrupt()
+        exc.signum = got[0]  # type: ignore[attr-defined]
+        raise exc
+
+
 def _space(rules: Any) -> list[str]:
     from bevtarget.architecture import enumerate_architectures, format_code
 
@@ -427,7 +454,8 @@ def _build(path: Path, catalog: Any, space: list[str], index: dict[str, int], ta
         })
         if fresh:
             meta["created_at"] = started
-        store.write_rows(con, [], meta)
+        with _signals_deferred():
+            store.write_rows(con, [], meta)
         return _run(con, path, pending, targets, index, space, skipped, expected, cfg, nworkers, scheduler,
                     progress, on_progress, batch_rows, batch_s, chunk_size, catalog, t_start)
     finally:
@@ -464,15 +492,16 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
             meta["build"] = {"workers": nworkers, "scheduler": scheduler, "requested": len(targets),
                              "computed": computed, "skipped": skipped, "state": final_state,
                              "build_s": round(time.perf_counter() - t_start, 3)}
-        if batch or final_state is not None:
-            store.write_rows(con, batch, meta)
-        if final_state is not None:  # after the rows: they may have added columns
-            store.write_rows(con, [], {"columns": _column_groups(con, figure_keys, param_keys)})
-        state["done"] = skipped + computed
-        state["updated_at"] = meta["updated_at"]
-        store.atomic_write_json(pfile, state)
-        batch = []
-        last_flush = time.monotonic()
+        with _signals_deferred():
+            if batch or final_state is not None:
+                store.write_rows(con, batch, meta)
+            if final_state is not None:  # after the rows: they may have added columns
+                store.write_rows(con, [], {"columns": _column_groups(con, figure_keys, param_keys)})
+            state["done"] = skipped + computed
+            state["updated_at"] = meta["updated_at"]
+            store.atomic_write_json(pfile, state)
+            batch = []
+            last_flush = time.monotonic()
 
     results = map_unordered(job, pending, workers=nworkers, scheduler=scheduler, chunk_size=chunk_size)
     try:
