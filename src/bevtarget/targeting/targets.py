@@ -30,6 +30,7 @@ import pandas as pd
 
 from bevtarget import units
 from bevtarget.errors import InputError
+from bevtarget.procedures.gate import withheld_counts
 from bevtarget.units import FIGURE_LABELS, MAIN_PARAMETERS
 
 Stage = Literal["research", "validation"]
@@ -400,6 +401,7 @@ class ResearchResult:
     most_excluding: str | None
     nearest: pd.DataFrame
     sort_by: list[str] = field(default_factory=list)
+    withheld: dict[str, int] = field(default_factory=dict)  # target key -> rows excluded as "not valid"
 
     @property
     def codes(self) -> list[str]:
@@ -410,6 +412,9 @@ class ResearchResult:
         lines = [f"{self.count} of {self.n_total} architectures meet every research target."]
         if self.n_failed:
             lines.append(f"{self.n_failed} architectures were skipped because their simulation failed.")
+        for k, n in self.withheld.items():
+            lines.append(f"{n} architectures were excluded on '{k}' because the result gate withheld it "
+                         "(not valid: see the 'reasons' column).")
         if self.most_excluding is not None and self.exclusions.get(self.most_excluding, 0) > 0:
             t = self.targets[self.most_excluding]
             lines.append(
@@ -434,7 +439,7 @@ class ResearchResult:
             "targets": self.targets.to_records(),
             "count": self.count, "n_total": self.n_total, "n_failed": self.n_failed,
             "exclusions": self.exclusions, "only_excluded_by": self.only_excluded_by,
-            "most_excluding": self.most_excluding, "summary": self.summary(),
+            "most_excluding": self.most_excluding, "withheld": self.withheld, "summary": self.summary(),
             "sections": self.sections, "sort_by": self.sort_by,
             "nearest": _records(self.nearest),
         }
@@ -538,6 +543,7 @@ def find_architectures(db: pd.DataFrame, targets: Targets = DEFAULT_TARGETS,
                 others &= m2
         only[k] = int((others & ~meets[k]).sum())
     most = max(exclusions, key=lambda k: exclusions[k]) if exclusions else None
+    withheld = {k: v for k, v in withheld_counts(ok_db, [t.key for t in research]).items() if v}
 
     secs = sections_of(ok_db.columns)
     ordered = [c for s in secs.values() for c in s]
@@ -572,7 +578,7 @@ def find_architectures(db: pd.DataFrame, targets: Targets = DEFAULT_TARGETS,
         near[f"{t.key}_miss"] = miss_cols[t.key][order]
     return ResearchResult(research, table, {s: [c for c in cs if c in table.columns] for s, cs in secs.items()},
                           int(all_ok.sum()), n, n_failed, exclusions, only, most, near.reset_index(drop=True),
-                          [("" if a else "-") + k for k, a in sort_spec])
+                          [("" if a else "-") + k for k, a in sort_spec], withheld)
 
 
 _TARGET_RE = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(<=|>=|==|<|>|=)\s*(.*?)\s*$")
