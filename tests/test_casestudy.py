@@ -96,9 +96,12 @@ def test_choice_and_validation_reproduce_the_database(case, db):
 
 
 def test_the_thesis_story_cx_missed_then_edited_in_excel_and_met(case, db):
-    # like the thesis's choice (its Table 30: Cx above 0.314), take the sport-body architecture of the shortlist
-    sport = [c for c in case.priorities.codes if db.set_index("code").loc[c, "drag_coefficient"] > 0.314]
-    assert sport, "the shortlist holds a sport-body (Cx 0.33) architecture"
+    # like the thesis's choice (its Table 30: Cx above 0.314), take a sport-body architecture that meets the
+    # research targets. (Since the result gate withholds the WLTC range of the architectures that cannot follow
+    # the cycle, the priority groups' range span starts higher and the shortlist of this partial database holds
+    # no sport body; the research matches still do.)
+    sport = [c for c in case.research.codes if db.set_index("code").loc[c, "drag_coefficient"] > 0.314]
+    assert sport, "the research matches hold a sport-body (Cx 0.33) architecture"
     s = Study.open(case.study.folder)
     folder = choose_architecture(s, code=sport[0], out=s.folder / "vehicle_sport")
     v1 = validate_study(s)
