@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from bevtarget.cli import analysis_cmd, app_cmd, catalog_cmd, db_cmd, status_cmd, study_cmd
+from bevtarget.cli import analysis_cmd, app_cmd, catalog_cmd, db_cmd, specs_cmd, status_cmd, study_cmd
 
 app = typer.Typer(
     name="bevtarget",
@@ -22,7 +22,7 @@ def _root() -> None:
     """bevtarget: run `bevtarget COMMAND --help` for each command."""
 
 
-for _module in (status_cmd, catalog_cmd, db_cmd, study_cmd, analysis_cmd, app_cmd):
+for _module in (status_cmd, catalog_cmd, db_cmd, study_cmd, analysis_cmd, app_cmd, specs_cmd):
     _module.register(app)
 
 

@@ -16,7 +16,10 @@ Method (``docs/SPECS.md`` §3):
    publishes an EPA figure) at the mass in running order, as ``realcars.simulate_car`` does.
 4. P10/P50/P90 of each figure, and its drivers: the unknown inputs ranked by the absolute
    Spearman rank correlation with the figure over the samples.
-5. Optional calibration: importance weights ``w_i = prod_f exp(-0.5 ((y_if - y_f) / (s_f y_f))^2)``
+5. Model-form error: the figures with a validated model error (``bevtarget.specs.model_error``)
+   get a relative discrepancy that fills their spread up to the model's RMS error on the
+   reference cars (the input part is not counted twice).
+6. Optional calibration: importance weights ``w_i = prod_f exp(-0.5 ((y_if - y_f) / (s_f y_f))^2)``
    on the published figures named, ``s_f`` from ``CALIBRATION_SIGMA``; the weighted quantiles
    replace the plain ones and the calibrated figures are not scored.
 """
@@ -34,6 +37,7 @@ from scipy import stats
 from scipy.stats import qmc
 
 from bevtarget.errors import InputError
+from bevtarget.specs.model_error import DISCREPANCY_GROUPS, model_error_sd
 from bevtarget.specs.priors import Priors, fit_priors
 from bevtarget.specs.schema import SpecSheet
 from bevtarget.validation.realcars import CarSpec, car_to_vehicle, default
@@ -302,12 +306,15 @@ class Prediction:
     def p50_inputs(self) -> dict[str, float]:
         x = dict(self.fixed)
         for j, name in enumerate(self.inputs):
-            x[name] = weighted_quantile(self.samples[:, j], 0.5, self.weights)
+            if self.prior_of[name] != "model_error":
+                x[name] = weighted_quantile(self.samples[:, j], 0.5, self.weights)
         return x
 
     def filled(self) -> dict[str, dict[str, Any]]:
         out: dict[str, dict[str, Any]] = {}
         for j, name in enumerate(self.inputs):
+            if self.prior_of[name] == "model_error":
+                continue
             col = self.samples[:, j]
             out[name] = {"p50": weighted_quantile(col, 0.5, self.weights), "p10": weighted_quantile(col, 0.1, self.weights),
                          "p90": weighted_quantile(col, 0.9, self.weights), "prior": self.prior_of[name]}
@@ -379,7 +386,8 @@ class Prediction:
             elif name in given:
                 src[path] = f"spec sheet: {given[name]}"
         for k, s in given.items():
-            src.setdefault(f"spec sheet {k}", s)
+            if k not in paths:
+                src.setdefault(f"spec sheet: {k}", s)
         src["defaults"] = "bevtarget.validation.realcars.DEFAULTS (shared converter defaults); priors: bevtarget.specs.priors"
         return v.model_copy(update={"sources": src, "description": f"P50 vehicle of the spec sheet '{self.sheet.name}' "
                                     "(bevtarget vehicle from-specs)"})
@@ -406,7 +414,8 @@ def tests_for(sheet: SpecSheet) -> list[str]:
 
 
 def predict(sheet: SpecSheet, *, samples: int = 64, seed: int = 0, priors: Priors | None = None,
-            calibrate_to: list[str] | None = None, workers: int | None = None, scheduler: str | None = None) -> Prediction:
+            calibrate_to: list[str] | None = None, workers: int | None = None, scheduler: str | None = None,
+            model_error: dict[str, float] | None = None) -> Prediction:
     """Monte Carlo over the priors of the sheet's unknown inputs.
 
     Parameters
@@ -421,6 +430,9 @@ def predict(sheet: SpecSheet, *, samples: int = 64, seed: int = 0, priors: Prior
         Default: ``fit_priors()`` on the whole reference table.
     calibrate_to : list of str, optional
         Published figures (status keys) to weight the samples by (``CALIBRATION_SIGMA``).
+    model_error : dict, optional
+        Relative 1-sigma model error per figure (default ``model_error.model_error_sd()``, the
+        model's RMS error on the reference cars; ``{}``: none). See ``bevtarget.specs.model_error``.
     workers, scheduler
         As ``bevtarget.parallel.map_unordered`` (processes, or a Dask scheduler address).
     """
@@ -437,8 +449,11 @@ def predict(sheet: SpecSheet, *, samples: int = 64, seed: int = 0, priors: Prior
                           f"{', '.join(pub) or 'none'})" for f in bad])
     unk = unknowns(sheet)
     names = [n for n, _ in unk]
-    lhs = qmc.LatinHypercube(d=len(names), seed=seed).random(samples)
-    xs = [fill(sheet, priors, dict(zip(names, row, strict=True))) for row in lhs]
+    merr = model_error_sd() if model_error is None else model_error
+    groups = sorted({DISCREPANCY_GROUPS[f][0] for f in merr if f in DISCREPANCY_GROUPS})
+    lhs = qmc.LatinHypercube(d=len(names) + len(groups), seed=seed).random(samples)
+    xs = [fill(sheet, priors, dict(zip(names, row[: len(names)], strict=True))) for row in lhs]
+    z = {g: stats.norm.ppf(np.clip(lhs[:, len(names) + k], 1e-4, 1 - 1e-4)) for k, g in enumerate(groups)}
     fixed = {k: v for k, v in xs[0].items() if k not in names}
     tests = tests_for(sheet)
     results: list[dict[str, float | None]] = [{} for _ in xs]
@@ -449,8 +464,20 @@ def predict(sheet: SpecSheet, *, samples: int = 64, seed: int = 0, priors: Prior
         results[i] = res
     keys = [k for k in results[0] if k != "energy_audit_max_rel_error"]
     figs = {k: np.array([np.nan if r.get(k) is None else r[k] for r in results], float) for k in keys}
+    # model-form error: fill the figure's spread up to the model's validated RMS error (no double count)
+    for f, rms in merr.items():
+        if f not in figs or f not in DISCREPANCY_GROUPS or np.all(np.isnan(figs[f])):
+            continue
+        g, sign = DISCREPANCY_GROUPS[f]
+        y = figs[f]
+        s_in = float(np.nanstd(y) / np.nanmean(y))
+        d = math.sqrt(max(0.0, rms * rms - s_in * s_in))
+        figs[f] = y * (1.0 + sign * d * z[g])
     sampled = np.array([[x[n] for n in names] for x in xs], float)
-    pred = Prediction(sheet, names, dict(unk), sampled, fixed, figs, priors=priors)
+    if groups:
+        sampled = np.column_stack([sampled, *[z[g] for g in groups]])
+    prior_of = dict(unk) | {g: "model_error" for g in groups}
+    pred = Prediction(sheet, names + groups, prior_of, sampled, fixed, figs, priors=priors)
     if calibrate_to:
         logw = np.zeros(samples)
         for f in calibrate_to:
