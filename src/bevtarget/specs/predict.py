@@ -295,6 +295,7 @@ class Prediction:
     calibrated_to: list[str] = field(default_factory=list)
     ess: float | None = None
     priors: Priors | None = None
+    derived: dict[str, np.ndarray] = field(default_factory=dict)  # per-sample inputs derived from sampled ones
 
     def quantiles(self, key: str) -> dict[str, float]:
         y = self.figures[key]
@@ -305,6 +306,8 @@ class Prediction:
 
     def p50_inputs(self) -> dict[str, float]:
         x = dict(self.fixed)
+        for name, col in self.derived.items():
+            x[name] = weighted_quantile(col, 0.5, self.weights)
         for j, name in enumerate(self.inputs):
             if self.prior_of[name] != "model_error":
                 x[name] = weighted_quantile(self.samples[:, j], 0.5, self.weights)
@@ -454,7 +457,9 @@ def predict(sheet: SpecSheet, *, samples: int = 64, seed: int = 0, priors: Prior
     lhs = qmc.LatinHypercube(d=len(names) + len(groups), seed=seed).random(samples)
     xs = [fill(sheet, priors, dict(zip(names, row[: len(names)], strict=True))) for row in lhs]
     z = {g: stats.norm.ppf(np.clip(lhs[:, len(names) + k], 1e-4, 1 - 1e-4)) for k, g in enumerate(groups)}
-    fixed = {k: v for k, v in xs[0].items() if k not in names}
+    # inputs the sheet fixes, and those derived from sampled ones (axle powers, the curb mass on an unknown basis)
+    fixed = {k: v for k, v in xs[0].items() if k not in names and all(x[k] == v for x in xs)}
+    derived = {k: np.array([x[k] for x in xs], float) for k in xs[0] if k not in names and k not in fixed}
     tests = tests_for(sheet)
     results: list[dict[str, float | None]] = [{} for _ in xs]
     n_workers = workers
@@ -477,7 +482,7 @@ def predict(sheet: SpecSheet, *, samples: int = 64, seed: int = 0, priors: Prior
     if groups:
         sampled = np.column_stack([sampled, *[z[g] for g in groups]])
     prior_of = dict(unk) | {g: "model_error" for g in groups}
-    pred = Prediction(sheet, names + groups, prior_of, sampled, fixed, figs, priors=priors)
+    pred = Prediction(sheet, names + groups, prior_of, sampled, fixed, figs, priors=priors, derived=derived)
     if calibrate_to:
         logw = np.zeros(samples)
         for f in calibrate_to:

@@ -141,6 +141,7 @@ def check_sheet(sheet: SpecSheet, source: str) -> list[str]:
         p.append(f"{source}: battery.voltage_class_v: an 800 V LFP pack has no shared cell default yet "
                  "(validation.realcars.DEFAULTS['cells_series']); use 400 or leave it out")
     front, rear = sheet.axle("front"), sheet.axle("rear")
+    n_before = len(p)
     if sheet.drive == "AWD":
         for a, m in (("front", front), ("rear", rear)):
             if m is not None and m.count == 0:
@@ -159,7 +160,8 @@ def check_sheet(sheet: SpecSheet, source: str) -> list[str]:
             p.append(f"{source}: motors.{a}.power_kw: 0 kW for a motor that exists (count {m.count})")
     axle_sum = sum((m.power_kw or 0.0) * m.count for m in (front, rear) if m is not None)
     all_axles_given = all((m := sheet.axle(a)) is not None and m.power_kw is not None for a in sheet.driven_axles())
-    if sheet.system_power_kw and all_axles_given and sheet.system_power_kw > 1.05 * axle_sum:
+    drive_ok = len(p) == n_before  # the motor sum is meaningless when the axles contradict the drive
+    if drive_ok and sheet.system_power_kw and all_axles_given and sheet.system_power_kw > 1.05 * axle_sum:
         p.append(f"{source}: system_power_kw: {sheet.system_power_kw} kW is more than the motors' sum {axle_sum:.0f} kW")
     for fld, size in (("tire_size", sheet.tire_size), ("tire_size_rear", sheet.tire_size_rear)):
         if size is not None:

@@ -1,0 +1,245 @@
+"""Spec sheets: format errors, priors, prediction with uncertainty, calibration, CLI (docs/SPECS.md)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+import bevtarget as bt
+from bevtarget.cli import app
+from bevtarget.errors import InputError
+from bevtarget.specs.model_error import VALIDATION_ERRORS_PCT, model_error_sd
+from bevtarget.specs.predict import predict, sheet_from_car, unknowns
+from bevtarget.specs.priors import fit_priors, fit_report
+from bevtarget.specs.schema import load_sheet, parse_sheet, read_sheets
+from bevtarget.validation.realcars import load_real_cars
+
+runner = CliRunner()
+N = 16  # samples: small, the default run stays fast
+
+MINIMAL = {"name": "Minimal EV", "drive": "RWD", "system_power_kw": 160, "battery": {"usable_kwh": 62.0},
+           "curb_mass_kg": 1780}
+
+EXAMPLE = """\
+name: Example EV (a made-up car)
+drive: RWD
+motors:
+  front: {count: 0}
+  rear: {count: 1, power_kw: 160, torque_nm: 310, type: PMSM}
+system_power_kw: 160
+system_torque_nm: 310
+battery: {usable_kwh: 62.0, gross_kwh: 65.0, voltage_class_v: 400, chemistry: NMC, cells: 288}
+curb_mass_kg: 1780
+mass_basis: EU
+drag_coefficient: 0.26
+frontal_area_m2: null
+wheelbase_m: 2.80
+tire_size: 215/55R17
+gear_ratio: 9.6
+top_speed_kmh: 170
+top_speed_governed: unknown
+published:
+  wltp_consumption_grid_wh_per_km: 152
+  wltp_range_km: 455
+  t_0_100kmh_s: 6.9
+  epa_range_km: null
+sources: {curb_mass_kg: "the maker's press kit"}
+"""
+
+
+def _problems(data: object) -> list[str]:
+    with pytest.raises(InputError) as ei:
+        parse_sheet(data, "car.yaml")
+    return ei.value.problems
+
+
+# ------------------------------------------------------------------ format
+def test_issue_layout_parses(tmp_path: Path) -> None:
+    p = tmp_path / "ex.yaml"
+    p.write_text(EXAMPLE, encoding="utf-8")
+    sh = load_sheet(p)
+    assert sh.driven_axles() == ["rear"]
+    assert sh.published_figures() == {"wltp_consumption_grid_wh_per_km": 152, "wltp_range_km": 455, "t_0_100kmh_s": 6.9}
+    assert sh.gear_ratios() == [9.6]
+
+
+def test_unknown_key_did_you_mean() -> None:
+    (line,) = [x for x in _problems(dict(MINIMAL, curb_mas_kg=1700)) if "curb_mas_kg" in x]
+    assert line.startswith("car.yaml: curb_mas_kg: unknown key") and "did you mean 'curb_mass_kg'" in line
+    lines = _problems(dict(MINIMAL, published={"wltp_rnge_km": 400}))
+    assert any("published.wltp_rnge_km" in x and "did you mean 'wltp_range_km'" in x for x in lines)
+    lines = _problems(dict(MINIMAL, battery={"usable_kwh": 60, "chemestry": "NMC"}))
+    assert any("battery.chemestry" in x and "'chemistry'" in x for x in lines)
+
+
+def test_out_of_range_names_field_and_range() -> None:
+    (line,) = _problems(dict(MINIMAL, drag_coefficient=0.9))
+    assert "drag_coefficient" in line and "<= 0.5" in line and ">= 0.15" in line
+
+
+def test_empty_and_missing_power_energy() -> None:
+    assert "empty" in _problems({})[0]
+    lines = _problems({"name": "x"})
+    assert len(lines) == 1 and "system_power_kw" in lines[0] and "battery.usable_kwh" in lines[0]
+
+
+def test_contradictions_one_line_each() -> None:
+    assert _problems({"name": "x", "system_power_kw": 0}) == [
+        "car.yaml: system_power_kw: 0 kW is not a car's power (allowed > 0 up to the field's maximum)"]
+    (line,) = _problems(dict(MINIMAL, battery={"usable_kwh": 70, "gross_kwh": 65}))
+    assert line.startswith("car.yaml: battery.usable_kwh:") and "gross_kwh" in line
+    (line,) = _problems({"name": "x", "drive": "AWD", "system_power_kw": 300,
+                         "motors": {"front": {"count": 0}, "rear": {"count": 1, "power_kw": 200}}})
+    assert line.startswith("car.yaml: motors.front.count:") and "AWD" in line
+    (line,) = _problems({"name": "x", "drive": "RWD", "system_power_kw": 150, "gear_ratio": 11.5,
+                         "motors": {"rear": {"count": 1, "max_speed_rpm": 16000}}, "tire_size": "215/55R18",
+                         "top_speed_kmh": 220, "top_speed_governed": True})
+    assert line.startswith("car.yaml: top_speed_kmh:") and "governed" in line and "182 km/h" in line
+    # several problems: one line each
+    lines = _problems({"name": "x", "system_power_kw": 0, "battery": {"usable_kwh": 70, "gross_kwh": 65}})
+    assert len(lines) == 2
+
+
+def test_csv_bad_row_does_not_stop_others(tmp_path: Path) -> None:
+    p = tmp_path / "cars.csv"
+    p.write_text("name,drive,system_power_kw,battery.usable_kwh,curb_mass_kg,published.wltp_range_km\n"
+                 "Good EV,FWD,100,50,1500,380\nBad EV,RWD,0,,,\nOther EV,RWD,150,,1900,\n", encoding="utf-8")
+    sheets, failures = read_sheets(p)
+    assert [s.name for s in sheets] == ["Good EV", "Other EV"]
+    assert len(failures) == 1 and "row 3 (Bad EV)" in failures[0][0] and "system_power_kw" in failures[0][1]
+    assert sheets[0].published_figures() == {"wltp_range_km": 380.0}
+
+
+# ------------------------------------------------------------------ priors
+def test_priors_fit_and_leave_one_out() -> None:
+    full = fit_priors()
+    assert full.n_cars == 13
+    rep = {r["prior"]: r for r in fit_report(full)}
+    assert rep["curb_mass_from_energy"]["r2"] > 0.8  # the battery dominates a BEV's mass
+    assert 50 < rep["curb_mass_from_energy"]["sigma"] < 150
+    assert all(r["source"] for r in rep.values())
+    loo = fit_priors(exclude="bmw_i3_120ah")
+    assert loo.n_cars == 12
+    assert loo["curb_mass_from_energy"].coef != full["curb_mass_from_energy"].coef
+
+
+def test_model_error_covers_the_table() -> None:
+    assert set(VALIDATION_ERRORS_PCT) == {c.key for c in load_real_cars()}
+    sd = model_error_sd()
+    assert set(sd) >= {"wltp_consumption_grid_wh_per_km", "wltp_range_km", "t_0_100kmh_s"}
+    assert model_error_sd(exclude="nissan_leaf_40")["wltp_consumption_grid_wh_per_km"] < sd["wltp_consumption_grid_wh_per_km"]
+
+
+# ------------------------------------------------------------------ prediction
+@pytest.fixture(scope="module")
+def minimal_pred():
+    return predict(parse_sheet(MINIMAL, "minimal"), samples=N, seed=1, workers=1)
+
+
+def test_minimal_sheet_runs_and_orders_quantiles(minimal_pred) -> None:
+    figs = minimal_pred.figure_table()
+    for key in ("wltp_consumption_grid_wh_per_km", "wltp_range_km", "t_0_100kmh_s", "top_speed_kmh", "wltc_range_km"):
+        q = figs[key]
+        assert q["p10"] <= q["p50"] <= q["p90"], key
+    assert figs["wltp_range_km"]["p90"] > figs["wltp_range_km"]["p10"]  # an interval, not a point
+    assert 100 < figs["wltp_consumption_grid_wh_per_km"]["p50"] < 250
+    filled = minimal_pred.filled()
+    assert {"driver_in_mass_kg", "drag_coefficient", "rear_torque_nm", "gear_ratio"} <= set(filled)
+    for v in filled.values():
+        if isinstance(v["p50"], float):
+            assert v["p10"] <= v["p50"] <= v["p90"]
+    assert filled["rear_torque_nm"]["prior"] == "torque_from_power"
+
+
+def test_reproducible_with_seed(minimal_pred) -> None:
+    again = predict(parse_sheet(MINIMAL, "minimal"), samples=N, seed=1, workers=1)
+    other = predict(parse_sheet(MINIMAL, "minimal"), samples=N, seed=2, workers=1)
+    k = "wltp_range_km"
+    assert np.array_equal(again.figures[k], minimal_pred.figures[k])
+    assert not np.array_equal(other.figures[k], minimal_pred.figures[k])
+
+
+def test_every_reference_car_runs_from_its_spec_sheet() -> None:
+    for car in load_real_cars():
+        sheet = sheet_from_car(car)
+        assert "curb_mass_kg" not in dict(unknowns(sheet))  # published values are not sampled
+        pred = predict(sheet, samples=4, seed=0, workers=1, priors=fit_priors(exclude=car.key))
+        pub = pred.published()
+        assert {"wltp_consumption_grid_wh_per_km", "wltp_range_km", "t_0_100kmh_s"} <= set(pub), car.key
+        for v in pub.values():
+            assert v["error_pct"] is not None and abs(v["error_pct"]) < 40, (car.key, v)
+
+
+def test_awd_sheet_builds_two_drive_units() -> None:
+    sh = parse_sheet({"name": "AWD EV", "drive": "AWD", "system_power_kw": 300, "battery": {"usable_kwh": 80},
+                      "curb_mass_kg": 2200, "mass_basis": "EU"}, "awd")
+    pred = predict(sh, samples=4, seed=0, workers=1)
+    v = pred.p50_vehicle()
+    assert v.front.drive is not None and v.rear.drive is not None
+    share = pred.filled()["front_power_share"]["p50"]
+    assert v.front.drive.motor.peak_power_w == pytest.approx(share * 300e3, rel=1e-6)
+
+
+def test_calibration_narrows_and_is_not_scored() -> None:
+    sheet = sheet_from_car(load_real_cars()[0])
+    plain = predict(sheet, samples=32, seed=0, workers=1)
+    cal = predict(sheet, samples=32, seed=0, workers=1, calibrate_to=["t_0_100kmh_s"])
+    k = "t_0_100kmh_s"
+    w_plain = plain.quantiles(k)["p90"] - plain.quantiles(k)["p10"]
+    w_cal = cal.quantiles(k)["p90"] - cal.quantiles(k)["p10"]
+    assert w_cal < w_plain
+    pub = cal.published()
+    assert pub[k]["error_pct"] is None and pub[k]["inside_p10_p90"] is None
+    assert pub["wltp_range_km"]["error_pct"] is not None  # the others are still scored
+    assert cal.to_json_dict()["calibrated_to"] == [k]
+    with pytest.raises(InputError, match="not a published figure"):
+        predict(sheet, samples=4, workers=1, calibrate_to=["quarter_mile_s"])
+
+
+# ------------------------------------------------------------------ CLI
+def test_cli_json_shape_and_vehicle_file(tmp_path: Path) -> None:
+    spec = tmp_path / "ex.yaml"
+    spec.write_text(EXAMPLE, encoding="utf-8")
+    out = tmp_path / "ex_p50.yaml"
+    res = runner.invoke(app, ["vehicle", "from-specs", str(spec), "--out", str(out), "--samples", str(N),
+                              "--workers", "1", "--json"])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)
+    assert set(d) == {"vehicle", "figures", "published", "filled", "drivers"}
+    assert d["vehicle"] == str(out)
+    assert set(d["figures"]["wltp_range_km"]) == {"p10", "p50", "p90"}
+    assert set(d["published"]) == {"wltp_consumption_grid_wh_per_km", "wltp_range_km", "t_0_100kmh_s"}
+    assert set(d["published"]["wltp_range_km"]) == {"value", "p50", "error_pct", "inside_p10_p90"}
+    assert set(d["filled"]["rolling_resistance_kg_per_t"]) == {"p50", "p10", "p90", "prior"}
+    assert all(isinstance(v, list) for v in d["drivers"].values())
+    v = bt.load_vehicle(str(out))
+    assert any("prior 'rolling_resistance'" in s for s in v.sources.values())
+    st = bt.run_status(v, tests=["top_speed"])
+    assert st.figures["top_speed_kmh"] > 150
+    raw = yaml.safe_load(out.read_text(encoding="utf-8"))
+    assert raw["body"]["drag_coefficient"] == 0.26  # published values are kept
+
+
+def test_cli_csv_lists_failed_rows(tmp_path: Path) -> None:
+    p = tmp_path / "cars.csv"
+    p.write_text("name,drive,system_power_kw,battery.usable_kwh,curb_mass_kg\nGood EV,FWD,100,50,1500\n"
+                 "Bad EV,RWD,0,,\n", encoding="utf-8")
+    res = runner.invoke(app, ["vehicle", "from-specs", str(p), "--samples", "4", "--workers", "1", "--json",
+                              "--out", str(tmp_path / "vehicles")])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)
+    assert len(d["cars"]) == 1 and Path(d["cars"][0]["vehicle"]).exists()
+    assert len(d["failed"]) == 1 and "Bad EV" in d["failed"][0]["row"]
+
+
+def test_cli_bad_sheet_exits_with_lines(tmp_path: Path) -> None:
+    p = tmp_path / "bad.yaml"
+    p.write_text("name: x\nsystem_power_kw: 0\nbattery: {usable_kwh: 70, gross_kwh: 65}\n", encoding="utf-8")
+    res = runner.invoke(app, ["vehicle", "from-specs", str(p), "--samples", "4"])
+    assert res.exit_code == 2
+    assert "system_power_kw" in res.output and "gross_kwh" in res.output
