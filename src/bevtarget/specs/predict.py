@@ -89,8 +89,8 @@ def unknowns(sheet: SpecSheet) -> list[tuple[str, str]]:
         if sheet.mass_basis == "unknown":
             u.append(("driver_in_mass_kg", "mass_basis_driver"))
     else:
-        u.append(("curb_mass_kg", "curb_mass_from_energy_footprint" if sheet.width_m and sheet.wheelbase_m
-                  else "curb_mass_from_energy"))
+        # energy alone: the footprint term adds nothing on the 13 cars (docs/SPECS.md §2)
+        u.append(("curb_mass_kg", "curb_mass_from_energy"))
     if len(axles) == 2 and not all(m is not None and m.power_kw for m in axle_p):
         u.append(("front_power_share", "awd_front_power_share"))
     for a in axles:
@@ -161,7 +161,6 @@ def fill(sheet: SpecSheet, priors: Priors, q: dict[str, float]) -> dict[str, flo
     if "power_kw" not in x:
         draw("power_kw")
     if "curb_mass_kg" not in x:
-        x["footprint_m2"] = (sheet.width_m or 0.0) * (sheet.wheelbase_m or 0.0)
         draw("curb_mass_kg")
     # per-axle power and torque (per axle, all its motors together)
     if len(axles) == 2 and len(axle_power) < 2:

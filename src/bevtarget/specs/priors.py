@@ -158,11 +158,10 @@ def fit_priors(exclude: str | None = None, cars: list[CarSpec] | None = None) ->
 
     # --- mass: a BEV's curb mass grows with its battery (pack ~ 6-7 kg/kWh) and its size
     add(_fit(rows, "curb_mass_from_energy_footprint", "curb_mass_kg", "normal", ("usable_kwh", "footprint_m2"),
-             900, 3500, src + ": curb mass [kg] = a + b usable energy [kWh] + c width x wheelbase [m²]"))
+             900, 3500, src + ": curb mass [kg] = a + b usable energy [kWh] + c width x wheelbase [m²]",
+             note="fitted for comparison, not used: the size term does not lower the residual spread on 13 cars"))
     add(_fit(rows, "curb_mass_from_energy", "curb_mass_kg", "normal", ("usable_kwh",), 900, 3500,
              src + ": curb mass [kg] = a + b usable energy [kWh]"))
-    add(_fit(rows, "curb_mass_from_power", "curb_mass_kg", "normal", ("power_kw",), 900, 3500,
-             src + ": curb mass [kg] = a + b power [kW] (no energy published)"))
     # --- battery energy when only the mass or power is published
     add(_fit(rows, "usable_energy_from_mass", "usable_kwh", "normal", ("curb_mass_kg",), 15, 150,
              src + ": usable energy [kWh] = a + b curb mass [kg]"))
