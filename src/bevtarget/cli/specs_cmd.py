@@ -55,6 +55,30 @@ def _table(pred: Any, d: dict[str, Any]) -> None:
                       f"{pred.ess:.1f} of {len(pred.samples)}); those figures are not scored")
 
 
+def _cars_table(results: list[dict[str, Any]], names: list[str], samples: int) -> None:
+    """Several cars: one row each, P50 (P10-P90) and the published value of the summary figures."""
+    from bevtarget.procedures.status import FIGURE_LABELS
+
+    t = Table(title=f"Spec-sheet predictions ({samples} samples per car): P50 (P10-P90) / published")
+    t.add_column("Car", overflow="fold")
+    for k in SUMMARY:
+        t.add_column(escape(FIGURE_LABELS[k]), justify="right", overflow="fold")
+    t.add_column("Vehicle file", overflow="fold")
+    for name, d in zip(names, results, strict=True):
+        cells = []
+        for k in SUMMARY:
+            q = d["figures"].get(k)
+            txt = "—" if q is None else f"{_fmt(q['p50'])} ({_fmt(q['p10'])}-{_fmt(q['p90'])})"
+            if k in d["published"]:
+                txt += f" / {_fmt(d['published'][k]['value'])}"
+            cells.append(txt)
+        t.add_row(escape(name), *cells, escape(str(d["vehicle"])))
+    console.print(t)
+
+
+SUMMARY = ["wltp_consumption_grid_wh_per_km", "wltp_range_km", "t_0_100kmh_s", "top_speed_kmh"]
+
+
 def register(app: typer.Typer) -> None:
     @vehicle_app.command("from-specs")
     @user_errors
@@ -79,6 +103,7 @@ def register(app: typer.Typer) -> None:
         many = spec.suffix.lower() == ".csv" or len(sheets) + len(failures) > 1
         cal = [c.strip() for c in calibrate_to.split(",") if c.strip()]
         results: list[dict[str, Any]] = []
+        done: list[str] = []
         n_total = len(sheets) + len(failures)
         if many:
             folder = out or spec.with_name(spec.stem + "_vehicles")
@@ -95,9 +120,12 @@ def register(app: typer.Typer) -> None:
             write_vehicle(pred, path)
             d = pred.to_json_dict(str(path))
             results.append(d)
-            if not as_json:
+            done.append(sh.name)
+            if not as_json and not many:
                 _table(pred, d)
                 console.print(f"wrote the P50 vehicle to {path}")
+        if many and not as_json and results:
+            _cars_table(results, done, samples)
         if as_json:
             if many:
                 print_json({"cars": results, "failed": [{"row": w, "reason": r} for w, r in failures]})
@@ -106,8 +134,9 @@ def register(app: typer.Typer) -> None:
         elif failures:
             err_console.print(f"[bold red]{len(failures)} of {n_total} "
                               "spec sheets failed:[/]", highlight=False)
-            for where, reason in failures:
-                err_console.print(f"  {escape(where)}: {escape(reason)}", highlight=False, soft_wrap=True)
+            for _where, reason in failures:  # each reason line names the file, row and field
+                for line in reason.splitlines():
+                    err_console.print(f"  {escape(line)}", highlight=False, soft_wrap=True)
         if failures and not results:
             raise typer.Exit(2)
 
