@@ -164,6 +164,13 @@ def test_reproducible_with_seed(minimal_pred) -> None:
     assert not np.array_equal(other.figures[k], minimal_pred.figures[k])
 
 
+def test_dask_executor_gives_the_same_samples() -> None:
+    sheet = parse_sheet(MINIMAL, "minimal")
+    local = predict(sheet, samples=4, seed=3, workers=1)
+    dask = predict(sheet, samples=4, seed=3, scheduler="local")
+    assert np.allclose(local.figures["wltp_range_km"], dask.figures["wltp_range_km"], rtol=1e-12)
+
+
 def test_every_reference_car_runs_from_its_spec_sheet() -> None:
     for car in load_real_cars():
         sheet = sheet_from_car(car)
