@@ -164,6 +164,13 @@ def test_reproducible_with_seed(minimal_pred) -> None:
     assert not np.array_equal(other.figures[k], minimal_pred.figures[k])
 
 
+def test_published_in_gear_and_cs150_figures_are_compared() -> None:
+    sheet = parse_sheet(dict(MINIMAL, published={"t_80_120kmh_s": 4.5, "cs150_range_km": 250}), "m")
+    pub = predict(sheet, samples=4, seed=0, workers=1).published()
+    assert set(pub) == {"t_80_120kmh_s", "cs150_range_km"}
+    assert all(v["p50"] > 0 for v in pub.values())
+
+
 def test_dask_executor_gives_the_same_samples() -> None:
     sheet = parse_sheet(MINIMAL, "minimal")
     local = predict(sheet, samples=4, seed=3, workers=1)

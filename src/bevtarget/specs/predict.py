@@ -410,8 +410,13 @@ class Prediction:
 def tests_for(sheet: SpecSheet) -> list[str]:
     """The procedures run at the mass in running order (``wltc`` runs apart at the WLTP test mass)."""
     tests = ["acceleration", "top_speed", "wltp"]
-    if any(k.startswith("epa_") for k in sheet.published_figures()):
+    pub = sheet.published_figures()
+    if any(k.startswith("epa_") for k in pub):
         tests.append("epa")
+    if any(k.startswith("cs150_") for k in pub):
+        tests.append("cs150")
+    if any(re.fullmatch(r"t_\d+_\d+kmh_s", k) and not k.startswith("t_0_") for k in pub):
+        tests.append("elasticity")  # t_80_120kmh_s and the other in-gear figures
     return tests
 
 
@@ -482,6 +487,9 @@ def predict(sheet: SpecSheet, *, samples: int = 64, seed: int = 0, priors: Prior
         sampled = np.column_stack([sampled, *[z[g] for g in groups]])
     prior_of = dict(unk) | {g: "model_error" for g in groups}
     pred = Prediction(sheet, names + groups, prior_of, sampled, fixed, figs, priors=priors, derived=derived)
+    missing = [f for f in calibrate_to if f not in figs or np.all(np.isnan(figs[f]))]
+    if missing:
+        raise InputError([f"--calibrate-to: '{f}' was not reached by any sample" for f in missing])
     if calibrate_to:
         logw = np.zeros(samples)
         for f in calibrate_to:
