@@ -250,10 +250,11 @@ def test_cli_csv_lists_failed_rows(tmp_path: Path) -> None:
     assert len(d["cars"]) == 1 and Path(d["cars"][0]["vehicle"]).exists()
     assert len(d["failed"]) == 1 and "Bad EV" in d["failed"][0]["row"]
     res = runner.invoke(app, ["vehicle", "from-specs", str(p), "--samples", "4", "--workers", "1",
-                              "--out", str(tmp_path / "vehicles")], env={"COLUMNS": "250"})
+                              "--out", str(tmp_path / "vehicles")])
     assert res.exit_code == 0, res.output
     rows = [ln for ln in res.output.splitlines() if "Good EV" in ln]
-    assert len(rows) == 1 and "good_ev.yaml" in rows[0]  # one table row per car
+    assert len(rows) == 1  # one table row per car (the console width may wrap its cells)
+    assert (tmp_path / "vehicles" / "good_ev.yaml").exists()
     assert "1 of 2 spec sheets failed" in res.output and "row 3 (Bad EV): system_power_kw" in res.output
 
 
