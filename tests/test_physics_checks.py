@@ -1,7 +1,7 @@
 """Physics checks against closed forms and conservation (docs/VALIDATION.md §4).
 
-Complements tests/test_sim.py (sedan energy audit per procedure, wheel force at steady
-speed, constant-OCV resistor battery) and tests/test_cycles.py (WLTC checksum):
+Complements tests/sim/test_sim.py (sedan energy audit per procedure, wheel force at steady
+speed, constant-OCV resistor battery) and tests/data/test_cycles.py (WLTC checksum):
 
 * energy audit closure on catalog architectures (deterministic sample; all of them:
   ``python bench/energy_audit_catalog.py``) and on every real car of the validation

@@ -9,7 +9,7 @@ Schedule (UDDS, "FTP-72", 1369 s, 7.45 mi, maximum 56.7 mph) and the Highway Fue
 Driving Schedule (HWFET / HFEDS, 765 s, 10.26 mi, maximum 59.9 mph), 1 Hz, speed in mph with
 one decimal as in the regulation's tables (the values as distributed in FASTSim 3.1.0's cycle
 resources, rounded back to the regulation's 0.1 mph). Checksums (sum of the speed samples):
-UDDS 26821.4 mph, HWFET 36924.1 mph; tested in tests/test_cycles.py.
+UDDS 26821.4 mph, HWFET 36924.1 mph; tested in tests/data/test_cycles.py.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 cover the first foot (0.3048 m) is subtracted, t_excl = t(v) - t(x = 0.3048 m). The
 thesis's Table 13 shows exactly this (every w/o-1-foot time is the plain time minus the
 rollout). Step 10 ms: the rollout takes ~0.25 s, i.e. 25 steps; halving the step
-changes 0-100 km/h by less than 0.5 % (tests/test_procedures.py).
+changes 0-100 km/h by less than 0.5 % (tests/procedures/test_procedures.py).
 """
 
 from __future__ import annotations

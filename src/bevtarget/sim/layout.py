@@ -7,7 +7,7 @@ Each block is ONE list of names (names carry units): the parameter vector (``_P`
 kernels use is looked up from its block by name (``MASS_TEST = _PI["mass_test_kg"]``), so
 inserting, removing or reordering a name moves every constant with its name and cannot
 shift the meaning of another; an unknown or repeated name fails at import.
-``tests/test_layout.py`` checks that every name has exactly one constant and that each
+``tests/sim/test_layout.py`` checks that every name has exactly one constant and that each
 constant equals the position of its name.
 
 Numba treats these module-level ints as compile-time constants (they are plain ``int``
@@ -252,7 +252,7 @@ N_K = len(COUNTERS)
 # did not change would load a cache compiled with the old positions (a silent shift). So the
 # layout carries a key, and each numba cache directory a note of the key its caches were
 # built with; when they differ, the cache indexes of the modules that compile these constants
-# are removed and numba compiles them afresh (once). tests/test_layout.py checks that the list
+# are removed and numba compiles them afresh (once). tests/sim/test_layout.py checks that the list
 # names every such module.
 NUMBA_MODULES = ("sim/kernel.py", "components/battery.py", "components/drive.py", "control/driver.py",
                  "control/vcu.py")

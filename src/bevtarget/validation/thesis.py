@@ -5,7 +5,7 @@
 runs the full status of each (and of the shipped example ``sedan.yaml``, the catalog's
 code-1 sedan with the table's 2000 kg curb mass) and returns, per case and figure, the
 thesis value, bevtarget's value and the difference. The differences are explained in
-``docs/VALIDATION.md`` §3; ``tests/test_validation_thesis.py`` checks the close ones
+``docs/VALIDATION.md`` §3; ``tests/validation/test_validation_thesis.py`` checks the close ones
 and the mechanism given for each large one.
 
     python bench/thesis_table13.py [--markdown]

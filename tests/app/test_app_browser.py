@@ -29,7 +29,7 @@ import pytest
 CHROMIUM = Path(os.environ.get("BEVTARGET_CHROMIUM", "/usr/bin/chromium"))
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-# the case-study matches of the full database and the thesis references (see tests/test_app.py)
+# the case-study matches of the full database and the thesis references (see tests/app/test_app.py)
 SMALL_DB_CODES = [
     "3111133033012", "3111133033021", "4111111011022", "4111111022021", "4111122011012", "4111122022011",
     "4333311033022", "4333322033012", "4333333011022", "4333333022021", "4333333033012", "4333333033021",

@@ -25,7 +25,7 @@ from bevtarget.procedures.status import run_status
 from bevtarget.sim import layout as L
 from bevtarget.sim.run import EnergyAudit, Trace
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "src" / "bevtarget" / "examples" / "sedan.yaml"
+EXAMPLE = Path(__file__).resolve().parents[2] / "src" / "bevtarget" / "examples" / "sedan.yaml"
 runner = CliRunner()
 
 

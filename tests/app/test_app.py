@@ -30,7 +30,7 @@ from bevtarget.app import services, uploads
 from bevtarget.app.state import STAGE_IDS, Flow
 from bevtarget.errors import InputError
 
-MAIN = Path(__file__).resolve().parents[1] / "src" / "bevtarget" / "app" / "main.py"
+MAIN = Path(__file__).resolve().parents[2] / "src" / "bevtarget" / "app" / "main.py"
 
 #: the 12 architectures of the full database that meet the case-study targets (mass 2300-2400 kg,
 #: 0-100 km/h <= 3.5 s, WLTC range >= 500 km, consumption 190-400 Wh/km), with Cx 0.23 or 0.33,
