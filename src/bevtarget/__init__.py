@@ -40,29 +40,25 @@ from typing import Any as _Any
 __version__ = "0.1.0"
 MODEL_VERSION = "1"
 
+# module -> the public names it gives, under their own names
+_FROM: dict[str, tuple[str, ...]] = {
+    "bevtarget.loader": ("load_vehicle",),
+    "bevtarget.vehicle.schema": ("Vehicle",),
+    "bevtarget.sim.compile": ("compile_vehicle", "CompiledVehicle"),
+    "bevtarget.procedures.status": ("run_status", "Status", "PROCEDURES"),
+    "bevtarget.procedures.base": ("Result", "as_compiled", "run_cycle"),
+    "bevtarget.procedures.batch": ("status_table",),
+    "bevtarget.sim.run": ("Trace", "DriveRun"),
+    "bevtarget.data.cycles": ("Cycle", "wltc_class3b", "constant_speed"),
+    "bevtarget.architecture": ("Architecture",),
+    "bevtarget.errors": ("InputError",),
+}
 # public name -> (module, attribute in it; None = the module itself)
 _FACADE: dict[str, tuple[str, str | None]] = {
-    "load_vehicle": ("bevtarget.loader", "load_vehicle"),
-    "Vehicle": ("bevtarget.vehicle.schema", "Vehicle"),
-    "compile_vehicle": ("bevtarget.sim.compile", "compile_vehicle"),
-    "CompiledVehicle": ("bevtarget.sim.compile", "CompiledVehicle"),
-    "run_status": ("bevtarget.procedures.status", "run_status"),
-    "Status": ("bevtarget.procedures.status", "Status"),
-    "PROCEDURES": ("bevtarget.procedures.status", "PROCEDURES"),
-    "Result": ("bevtarget.procedures.base", "Result"),
-    "as_compiled": ("bevtarget.procedures.base", "as_compiled"),
-    "run_cycle": ("bevtarget.procedures.base", "run_cycle"),
-    "status_table": ("bevtarget.procedures.batch", "status_table"),
-    "Trace": ("bevtarget.sim.run", "Trace"),
-    "DriveRun": ("bevtarget.sim.run", "DriveRun"),
+    **{name: (module, name) for module, names in _FROM.items() for name in names},
     "cycles": ("bevtarget.data.cycles", None),
-    "Cycle": ("bevtarget.data.cycles", "Cycle"),
-    "wltc_class3b": ("bevtarget.data.cycles", "wltc_class3b"),
-    "constant_speed": ("bevtarget.data.cycles", "constant_speed"),
     "cycle_from_arrays": ("bevtarget.data.cycles", "from_arrays"),
     "architecture": ("bevtarget.architecture", None),  # the module is callable: architecture(code)
-    "Architecture": ("bevtarget.architecture", "Architecture"),
-    "InputError": ("bevtarget.errors", "InputError"),
 }
 
 __all__ = ["MODEL_VERSION", "__version__", *_FACADE]

@@ -84,14 +84,7 @@ def check_out_dir(path: Path, option: str = "--out") -> None:
         if not os.access(p, os.W_OK | os.X_OK):
             raise InputError(f"{option} {p}: the folder is not writable")
         return
-    parent = p.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        raise InputError(f"{option} {p}: {parent} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError(f"{option} {p}: cannot create it, {parent} is not writable")
-    check_name_lengths(p, option)
+    _check_writable_ancestor(p, option, "cannot create it")
 
 
 def checked_out_dir(fn: F) -> F:
@@ -112,13 +105,19 @@ def check_out_file(path: Path, option: str = "--out") -> None:
     p = Path(path)
     if p.is_dir():
         raise InputError(f"{option} {p}: is a folder; give a file name")
+    _check_writable_ancestor(p, option, "cannot write there")
+
+
+def _check_writable_ancestor(p: Path, option: str, what: str) -> None:
+    """The nearest existing ancestor of ``p`` must be a writable folder, and every name of ``p``
+    short enough for the file system."""
     anc = p.parent
     while not anc.exists() and anc != anc.parent:
         anc = anc.parent
     if not anc.is_dir():
         raise InputError(f"{option} {p}: {anc} is a file, not a folder")
     if not os.access(anc, os.W_OK | os.X_OK):
-        raise InputError(f"{option} {p}: cannot write there, {anc} is not writable")
+        raise InputError(f"{option} {p}: {what}, {anc} is not writable")
     check_name_lengths(p, option)
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached, procedure_doc
 from bevtarget.sim.run import crossing_time, run_wot
 
 ROLLOUT_M = 0.3048
@@ -42,23 +42,15 @@ class Settings:
     soc_start: float | None = None  # displayed SoC; None = full
 
 
+@procedure_doc(settings="Time step [s], end speed [km/h], longest run [s], starting SoC [-].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Wide-open throttle from standstill on the flat, full battery unless told otherwise.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Time step [s], end speed [km/h], longest run [s], starting SoC [-].
-
-    Returns
-    -------
-    Result
-        Figures ``rollout_1ft_s``, ``t_0_60mph_s``, ``t_0_100kmh_s``, ``t_0_200kmh_s``,
-        ``t_0_300kmh_s`` (each also ``..._excl_rollout_s``) [s], ``quarter_mile_s`` [s],
-        ``quarter_mile_exit_speed_kmh`` [km/h], ``max_acceleration_mps2`` [m/s²]; None with the
-        reason where a speed or distance is not reached. Trace ``"wot"``.
+    Returns the ``Result``:
+    Figures ``rollout_1ft_s``, ``t_0_60mph_s``, ``t_0_100kmh_s``, ``t_0_200kmh_s``,
+    ``t_0_300kmh_s`` (each also ``..._excl_rollout_s``) [s], ``quarter_mile_s`` [s],
+    ``quarter_mile_exit_speed_kmh`` [km/h], ``max_acceleration_mps2`` [m/s²]; None with the
+    reason where a speed or distance is not reached. Trace ``"wot"``.
     """
     cv = as_compiled(vehicle)
     r = run_wot(cv, stop_speed_mps=settings.end_speed_kmh / 3.6, stop_distance_m=QUARTER_MILE_M + 1.0,

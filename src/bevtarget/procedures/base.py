@@ -7,6 +7,9 @@ called on the first line of each ``run``.
 
 from __future__ import annotations
 
+import inspect
+import textwrap
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeAlias
@@ -128,3 +131,26 @@ class Result:
 def not_reached(figures: dict[str, Figure], reasons: dict[str, str], key: str, why: str) -> None:
     figures[key] = None
     reasons[key] = why
+
+
+def procedure_doc(*, settings: str) -> Callable[[Callable[..., Result]], Callable[..., Result]]:
+    """Complete a procedure's ``run`` docstring with the numpydoc sections every procedure shares.
+
+    The source docstring holds the summary (first paragraph) and, after "Returns the
+    ``Result``:", what the result holds; this adds the ``Parameters`` section (the vehicle,
+    with the one coercion ``as_compiled``, and ``settings`` described by ``settings``) and the
+    ``Returns`` header, so the common text has one home.
+    """
+
+    def deco(fn: Callable[..., Result]) -> Callable[..., Result]:
+        doc = inspect.cleandoc(fn.__doc__ or "")
+        summary, _, returns = doc.partition("\n\nReturns the ``Result``:\n")
+        body = textwrap.indent(returns.strip(), "    ")
+        fn.__doc__ = (f"{summary}\n\nParameters\n----------\n"
+                      "vehicle : Vehicle, CompiledVehicle, str or pathlib.Path\n"
+                      "    The vehicle or a reference to it (example name, file, architecture code, folder;\n"
+                      "    ``as_compiled``).\n"
+                      f"settings : Settings, optional\n    {settings}\n\nReturns\n-------\nResult\n{body}\n")
+        return fn
+
+    return deco

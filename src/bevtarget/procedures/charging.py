@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle
@@ -58,24 +58,16 @@ def ac_charge_efficiency(cv: CompiledVehicle) -> float:
     return _AC_EFF_CACHE[key]
 
 
+@procedure_doc(settings="Displayed SoC window [-] and time step [s].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """AC (on-board charger) and DC (station) charge from ``soc_from`` to ``soc_to``.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Displayed SoC window [-] and time step [s].
-
-    Returns
-    -------
-    Result
-        Figures ``charge_ac_5_85_min``, ``charge_dc_5_85_min`` [min] (None if the BMS limit
-        reaches zero first), ``charge_ac_grid_energy_kwh``, ``charge_dc_grid_energy_kwh``,
-        ``charge_ac_loss_kwh``, ``charge_dc_loss_kwh`` [kWh], ``charge_dc_peak_power_kw``,
-        ``charge_dc_mean_power_kw`` [kW] at the battery. ``info``: the sampled charge traces
-        (``ac_trace``, ``dc_trace``), what limited each charge, efficiencies [-]. No ``Trace``.
+    Returns the ``Result``:
+    Figures ``charge_ac_5_85_min``, ``charge_dc_5_85_min`` [min] (None if the BMS limit
+    reaches zero first), ``charge_ac_grid_energy_kwh``, ``charge_dc_grid_energy_kwh``,
+    ``charge_ac_loss_kwh``, ``charge_dc_loss_kwh`` [kWh], ``charge_dc_peak_power_kw``,
+    ``charge_dc_mean_power_kw`` [kW] at the battery. ``info``: the sampled charge traces
+    (``ac_trace``, ``dc_trace``), what limited each charge, efficiencies [-]. No ``Trace``.
     """
     cv = as_compiled(vehicle)
     figures: dict = {}

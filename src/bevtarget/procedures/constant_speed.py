@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bevtarget.data.cycles import constant_speed
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached, procedure_doc
 from bevtarget.sim.run import run_cycle
 
 
@@ -31,23 +31,15 @@ class Settings:
     dt_s: float = 1.0
 
 
+@procedure_doc(settings="Speed [km/h], duration [s], time step [s].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Hold ``speed_kmh`` on the flat for ``duration_s`` from a full battery.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Speed [km/h], duration [s], time step [s].
-
-    Returns
-    -------
-    Result
-        Figures ``cs150_consumption_wh_per_km`` [Wh/km] (chemical energy at the battery per
-        km) and ``cs150_range_km`` [km] (usable energy / consumption), the prefix following
-        ``speed_kmh``; None with the reason if the speed cannot be held within 2 km/h. Trace
-        ``"cs150"``.
+    Returns the ``Result``:
+    Figures ``cs150_consumption_wh_per_km`` [Wh/km] (chemical energy at the battery per
+    km) and ``cs150_range_km`` [km] (usable energy / consumption), the prefix following
+    ``speed_kmh``; None with the reason if the speed cannot be held within 2 km/h. Trace
+    ``"cs150"``.
     """
     cv = as_compiled(vehicle)
     tag = f"cs{int(settings.speed_kmh)}"

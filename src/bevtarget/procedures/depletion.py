@@ -38,6 +38,8 @@ from bevtarget.vehicle.load import with_overrides
 
 G = 9.80665  # standard gravity [m/s²]
 RAMP_ACCEL_MPS2 = 1.0  # ramp to / from the constant speed [m/s²]: engineering choice (~0.1 g)
+HOLD_DT_S = 10.0  # time step of the constant-speed holds [s] (steady state; see the module docstring)
+RECHARGE_DT_S = 10.0  # time step of the AC recharge [s]: its last step overshoots full by < 0.05 % of E_AC
 
 
 @dataclass(frozen=True)

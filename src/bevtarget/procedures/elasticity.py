@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, not_reached, procedure_doc
 from bevtarget.procedures.top_speed import reachable
 from bevtarget.sim.run import crossing_time, run_wot
 
@@ -34,21 +34,13 @@ class Settings:
     max_time_s: float = 40.0
 
 
+@procedure_doc(settings="Speed pairs [km/h], time step [s], longest run [s].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Wide-open throttle from a steady v1 to v2, for each pair of ``settings.pairs_kmh``.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Speed pairs [km/h], time step [s], longest run [s].
-
-    Returns
-    -------
-    Result
-        Figures ``t_<v1>_<v2>kmh_s`` [s] (e.g. ``t_80_120kmh_s``); None with the reason where
-        v2 is above the top speed or not reached. One trace per pair, named like its figure.
+    Returns the ``Result``:
+    Figures ``t_<v1>_<v2>kmh_s`` [s] (e.g. ``t_80_120kmh_s``); None with the reason where
+    v2 is above the top speed or not reached. One trace per pair, named like its figure.
     """
     cv = as_compiled(vehicle)
     figures: dict = {}

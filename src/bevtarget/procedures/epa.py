@@ -29,15 +29,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bevtarget.data.cycles import MPH_TO_MPS, concatenate, hwfet, udds
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled
-from bevtarget.procedures.depletion import at_test_mass, deplete, recharge_grid_wh
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
+from bevtarget.procedures.depletion import HOLD_DT_S, RECHARGE_DT_S, at_test_mass, deplete, recharge_grid_wh
 
 ADJUSTMENT_FACTOR = 0.7  # 2-cycle default adjustment of BEV range and consumption, 40 CFR 600.116-12(a)(8)
 LOADED_VEHICLE_EXTRA_KG = 300 * 0.45359237  # "loaded vehicle weight" = curb weight + 300 lb, 40 CFR 86.1803-01
 CITY_WEIGHT = 0.55  # combined = 55 % city + 45 % highway, 40 CFR 600.210-12 / 600.114-12
-
-FIGURE_KEYS = ("epa_city_consumption_grid_wh_per_km", "epa_highway_consumption_grid_wh_per_km", "epa_range_km",
-               "epa_city_range_km", "epa_highway_range_km")
 
 
 @dataclass(frozen=True)
@@ -53,17 +50,16 @@ class Settings:
     speed_tolerance_kmh : float
         Largest speed error of the dynamic cycles for a valid test [km/h] (the ±2 mph = ±3.2 km/h
         band of 40 CFR 86.115-78(b)).
-    dt_constant_s : float
-        Time step of the constant-speed holds [s].
-    charge_dt_s : float
-        Time step of the recharge [s].
     """
 
     constant_speed_mph: float = 65.0
     csc_reserve_fraction: float = 0.10
     speed_tolerance_kmh: float = 2.0 * MPH_TO_MPS * 3.6
-    dt_constant_s: float = 10.0
-    charge_dt_s: float = 10.0
+
+
+# the figures this procedure gives (procedures.status.figure_keys)
+FIGURE_KEYS = ("epa_city_consumption_grid_wh_per_km", "epa_highway_consumption_grid_wh_per_km", "epa_range_km",
+               "epa_city_range_km", "epa_highway_range_km")
 
 
 def dynamic_block():
@@ -74,30 +70,21 @@ def dynamic_block():
     return block, {"udds_a": (0.0, tu), "highway": (tu, tu + th), "udds_b": (tu + th, 2 * tu + th)}
 
 
+@procedure_doc(settings="See the fields of ``Settings``.")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Run the MCT (see the module docstring) and the recharge after it.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (``as_compiled``); it is recompiled at the loaded
-        vehicle weight.
-    settings : Settings
-        See the fields of ``Settings``.
-
-    Returns
-    -------
-    Result
-        ``epa_city_consumption_grid_wh_per_km`` and ``epa_highway_consumption_grid_wh_per_km``
-        [Wh/km] (label values, adjusted), ``epa_range_km`` [km] (combined label range),
-        ``epa_city_range_km`` and ``epa_highway_range_km`` [km] (label, adjusted); None with a
-        reason when the car does not follow the cycles or the test does not reach the break-off.
+    Returns the ``Result``:
+    ``epa_city_consumption_grid_wh_per_km`` and ``epa_highway_consumption_grid_wh_per_km``
+    [Wh/km] (label values, adjusted), ``epa_range_km`` [km] (combined label range),
+    ``epa_city_range_km`` and ``epa_highway_range_km`` [km] (label, adjusted); None with a
+    reason when the car does not follow the cycles or the test does not reach the break-off.
     """
     cv = as_compiled(vehicle)
     cv = at_test_mass(cv, cv.vehicle.body.curb_mass_kg + LOADED_VEHICLE_EXTRA_KG)
     block, parts = dynamic_block()
     seq = deplete(cv, [block, block], parts, constant_speed_mps=settings.constant_speed_mph * MPH_TO_MPS,
-                  reserve_fraction=settings.csc_reserve_fraction, dt_constant_s=settings.dt_constant_s,
+                  reserve_fraction=settings.csc_reserve_fraction, dt_constant_s=HOLD_DT_S,
                   names=("UDDS1-HWFET1-UDDS2", "CSC_M", "UDDS3-HWFET2-UDDS4", "CSC_E"))
     keys = ("epa_city_consumption_grid_wh_per_km", "epa_highway_consumption_grid_wh_per_km", "epa_range_km",
             "epa_city_range_km", "epa_highway_range_km")
@@ -112,7 +99,7 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     ec_hwy, k1 = seq.weighted_consumption("highway")
     r_city = ube / ec_city / 1000.0 * ADJUSTMENT_FACTOR
     r_hwy = ube / ec_hwy / 1000.0 * ADJUSTMENT_FACTOR
-    e_ac, audit, full = recharge_grid_wh(cv, seq.end.soc, settings.charge_dt_s)
+    e_ac, audit, full = recharge_grid_wh(cv, seq.end.soc, RECHARGE_DT_S)
     ac_per_dc = e_ac / ube
     figures = {
         "epa_city_consumption_grid_wh_per_km": ec_city * 1000.0 * ac_per_dc / ADJUSTMENT_FACTOR if full else None,

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bevtarget.data.cycles import constant_speed
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle, G
@@ -74,22 +74,13 @@ def hold_margin(cv: CompiledVehicle, grade: float, s: Settings) -> tuple[float, 
     return float(np.clip(m, -20.0, 20.0)), why  # clipped: a far-off run must not stall the root finder
 
 
+@procedure_doc(settings="Hold speed [km/h] and duration [s], time step [s], root-finder iterations [-] and tolerance [-].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Steepest grade the car starts on, and steepest it holds at speed without derating.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Hold speed [km/h] and duration [s], time step [s], root-finder iterations [-] and
-        tolerance [-].
-
-    Returns
-    -------
-    Result
-        Figures ``max_launch_grade_pct`` and ``max_hold_grade_pct`` [%] (100 tan of the slope
-        angle); ``info["hold_limited_by"]`` says what ends the hold. No traces.
+    Returns the ``Result``:
+    Figures ``max_launch_grade_pct`` and ``max_hold_grade_pct`` [%] (100 tan of the slope
+    angle); ``info["hold_limited_by"]`` says what ends the hold. No traces.
     """
     cv = as_compiled(vehicle)
     lo, hi = 0.0, 2.0

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
 from bevtarget.sim import layout as L
 from bevtarget.sim.run import moving_average_max, run_wot
 
@@ -39,22 +39,14 @@ class Settings:
     dt_s: float = 0.02  # 3-s windows: 150 steps each
 
 
+@procedure_doc(settings="Temperature [°C], starting SoC [-], window [s], duration [s], time step [s].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Wide-open throttle from standstill with the cells and ambient at ``temp_c``.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Temperature [°C], starting SoC [-], window [s], duration [s], time step [s].
-
-    Returns
-    -------
-    Result
-        Figures ``peak_battery_power_3s_kw`` [kW], ``peak_battery_current_3s_a`` [A] (largest
-        ``window_s`` means at the pack terminals), ``min_pack_voltage_v`` [V],
-        ``peak_mech_power_3s_kw`` [kW] (motor shafts). Trace ``"peak_power"``.
+    Returns the ``Result``:
+    Figures ``peak_battery_power_3s_kw`` [kW], ``peak_battery_current_3s_a`` [A] (largest
+    ``window_s`` means at the pack terminals), ``min_pack_voltage_v`` [V],
+    ``peak_mech_power_3s_kw`` [kW] (motor shafts). Trace ``"peak_power"``.
     """
     cv = as_compiled(vehicle)
     p = cv.p.copy()

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
 from bevtarget.sim import kernel as K
 from bevtarget.sim import layout as L
 from bevtarget.sim.compile import CompiledVehicle
@@ -57,22 +57,14 @@ def speed_limits_kmh(cv: CompiledVehicle) -> dict[str, float]:
     return out
 
 
+@procedure_doc(settings="Upper end of the scan [km/h].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Highest speed where the largest tractive force balances the flat road load.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Upper end of the scan [km/h].
-
-    Returns
-    -------
-    Result
-        Figure ``top_speed_kmh`` [km/h] (None if the car cannot move on the flat);
-        ``info["top_speed_limiter"]`` (traction, motor, battery, speed limit or governor) and
-        ``info["speed_limits_kmh"]`` [km/h]. No traces.
+    Returns the ``Result``:
+    Figure ``top_speed_kmh`` [km/h] (None if the car cannot move on the flat);
+    ``info["top_speed_limiter"]`` (traction, motor, battery, speed limit or governor) and
+    ``info["speed_limits_kmh"]`` [km/h]. No traces.
     """
     cv = as_compiled(vehicle)
     soc = initial_soc(cv, None)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bevtarget.data.cycles import WLTC_PHASES_S, wltc_class3b
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
 from bevtarget.procedures.charging import ac_charge_efficiency
 from bevtarget.sim.run import run_cycle
 
@@ -37,24 +37,16 @@ class Settings:
     soc_start: float | None = None  # displayed SoC; None = full
 
 
+@procedure_doc(settings="Time step [s], starting SoC [-].")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """One WLTC class 3b from a full battery at the vehicle's ambient temperature.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (example name, file, architecture code, folder).
-    settings : Settings, optional
-        Time step [s], starting SoC [-].
-
-    Returns
-    -------
-    Result
-        Figures ``wltc_consumption_battery_wh_per_km`` and ``wltc_consumption_grid_wh_per_km``
-        [Wh/km], ``wltc_range_km`` [km], ``wltc_powertrain_efficiency`` [-],
-        ``wltc_front_torque_share`` [-], ``wltc_max_speed_error_kmh`` [km/h],
-        ``wltc_distance_km`` [km], ``wltc_regen_recovered_wh_per_km`` [Wh/km] and the
-        consumption of each phase ``wltc_<phase>_consumption_wh_per_km`` [Wh/km]. Trace ``"wltc"``.
+    Returns the ``Result``:
+    Figures ``wltc_consumption_battery_wh_per_km`` and ``wltc_consumption_grid_wh_per_km``
+    [Wh/km], ``wltc_range_km`` [km], ``wltc_powertrain_efficiency`` [-],
+    ``wltc_front_torque_share`` [-], ``wltc_max_speed_error_kmh`` [km/h],
+    ``wltc_distance_km`` [km], ``wltc_regen_recovered_wh_per_km`` [Wh/km] and the
+    consumption of each phase ``wltc_<phase>_consumption_wh_per_km`` [Wh/km]. Trace ``"wltc"``.
     """
     cv = as_compiled(vehicle)
     cyc = wltc_class3b()

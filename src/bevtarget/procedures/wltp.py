@@ -35,8 +35,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bevtarget.data.cycles import concatenate, wltc_city, wltc_class3b
-from bevtarget.procedures.base import Result, VehicleLike, as_compiled
-from bevtarget.procedures.depletion import at_test_mass, deplete, recharge_grid_wh
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
+from bevtarget.procedures.depletion import HOLD_DT_S, RECHARGE_DT_S, at_test_mass, deplete, recharge_grid_wh
 from bevtarget.vehicle.schema import Vehicle
 
 MRO_DRIVER_KG = 75.0  # driver in the EU mass in running order (Reg. (EU) 2017/1151 Art. 2; (EU) 1230/2012)
@@ -65,18 +65,12 @@ class Settings:
     speed_tolerance_kmh : float
         Largest speed error of the dynamic cycles for a valid test [km/h] (the ±2 km/h band of
         GTR 15 Annex 6 §2.6.8.3).
-    dt_constant_s : float
-        Time step of the constant-speed holds [s].
-    charge_dt_s : float
-        Time step of the recharge [s].
     """
 
     constant_speed_kmh: float = 100.0
     csse_reserve_fraction: float = 0.10
     default_max_load_kg: float = 450.0
     speed_tolerance_kmh: float = 2.0
-    dt_constant_s: float = 10.0
-    charge_dt_s: float = 10.0
 
 
 def wltp_test_mass(v: Vehicle, settings: Settings = Settings()) -> tuple[float, str]:
@@ -100,31 +94,23 @@ def dynamic_segment():
     return concatenate("DS (WLTC + WLTC city)", w, c), {"wltc": (0.0, end_w), "city": (end_w, end_w + c.duration_s)}
 
 
+@procedure_doc(settings="See the fields of ``Settings``.")
 def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     """Run the STP (see the module docstring) and the recharge after it.
 
-    Parameters
-    ----------
-    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
-        The vehicle or a reference to it (``as_compiled``); it is recompiled at the WLTP test mass.
-    settings : Settings
-        See the fields of ``Settings``.
-
-    Returns
-    -------
-    Result
-        ``wltp_test_mass_kg`` [kg], ``wltp_range_km`` [km] (PER_WLTC), ``wltp_city_range_km`` [km],
-        ``wltp_consumption_battery_wh_per_km`` [Wh/km] (EC_DC,WLTC at the terminals),
-        ``wltp_consumption_grid_wh_per_km`` [Wh/km] (EC_AC = E_AC / PER), ``wltp_usable_energy_kwh``
-        [kWh] (UBE_STP); None with a reason when the car does not follow the cycles or the STP
-        does not reach the break-off.
+    Returns the ``Result``:
+    ``wltp_test_mass_kg`` [kg], ``wltp_range_km`` [km] (PER_WLTC), ``wltp_city_range_km`` [km],
+    ``wltp_consumption_battery_wh_per_km`` [Wh/km] (EC_DC,WLTC at the terminals),
+    ``wltp_consumption_grid_wh_per_km`` [Wh/km] (EC_AC = E_AC / PER), ``wltp_usable_energy_kwh``
+    [kWh] (UBE_STP); None with a reason when the car does not follow the cycles or the STP
+    does not reach the break-off.
     """
     cv = as_compiled(vehicle)
     tm, basis = wltp_test_mass(cv.vehicle, settings)
     cvt = at_test_mass(cv, tm)
     ds, parts = dynamic_segment()
     seq = deplete(cvt, [ds, ds], parts, constant_speed_mps=settings.constant_speed_kmh / 3.6,
-                  reserve_fraction=settings.csse_reserve_fraction, dt_constant_s=settings.dt_constant_s,
+                  reserve_fraction=settings.csse_reserve_fraction, dt_constant_s=HOLD_DT_S,
                   names=("DS1", "CSSM", "DS2", "CSSE"))
     figures: dict = {"wltp_test_mass_kg": tm}
     info: dict = {"test_mass_basis": basis, "segments": seq.summary()}
@@ -138,7 +124,7 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     ec_wltc, k1 = seq.weighted_consumption("wltc")  # Wh/m
     ec_city, _ = seq.weighted_consumption("city")
     per_km = ube / ec_wltc / 1000.0
-    e_ac, charge_audit, full = recharge_grid_wh(cvt, seq.end.soc, settings.charge_dt_s)
+    e_ac, charge_audit, full = recharge_grid_wh(cvt, seq.end.soc, RECHARGE_DT_S)
     audits = {**seq.audits("wltp"), "wltp_recharge": charge_audit}
     figures.update({
         "wltp_range_km": per_km,

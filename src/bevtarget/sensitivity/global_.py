@@ -320,15 +320,23 @@ def vehicle_sobol(vehicle: Vehicle | str, outputs: Sequence[str], params: Sequen
     model = VehicleModel(vehicle, prob.names, outputs, coupled=coupled, workers=workers, scheduler=scheduler,
                          progress=progress, checkpoint=checkpoint)
     res = sobol_indices(model, prob, n, seed=seed, second_order=second_order, outputs=outputs)
-    notes = list(res.notes)
-    if model.last is not None and model.last.errors:
-        notes.append(f"{len(model.last.errors)} samples failed, e.g. {next(iter(model.last.errors.values()))}")
-    if model.last is not None:
-        notes.extend(model.last.nan_report())
+    notes = _run_notes(res.notes, model)
     notes.append("coupled: cell-count changes carry their pack mass into the curb mass" if coupled
                  else "decoupled: cell-count changes keep the curb mass")
     return SobolResult(res.problem, res.outputs, res.n_base, res.n_evaluations, res.indices, res.second_order,
                        tuple(notes), res.elapsed_s, seed, res.X, res.Y)
+
+
+def _run_notes(notes: Sequence[str], model: VehicleModel) -> list[str]:
+    """The analysis's notes plus what the last evaluation reported: failed samples and the
+    samples without a value (withheld figures, with their reasons)."""
+    out = list(notes)
+    last = model.last
+    if last is not None and last.errors:
+        out.append(f"{len(last.errors)} samples failed, e.g. {next(iter(last.errors.values()))}")
+    if last is not None:
+        out.extend(last.nan_report())
+    return out
 
 
 def vehicle_morris(vehicle: Vehicle | str, outputs: Sequence[str], params: Sequence[str] | None = None, *,
@@ -340,11 +348,7 @@ def vehicle_morris(vehicle: Vehicle | str, outputs: Sequence[str], params: Seque
     model = VehicleModel(vehicle, prob.names, outputs, coupled=coupled, workers=workers, scheduler=scheduler,
                          progress=progress)
     res = morris_screening(model, prob, trajectories, num_levels=num_levels, seed=seed, outputs=outputs)
-    notes = list(res.notes)
-    if model.last is not None and model.last.errors:
-        notes.append(f"{len(model.last.errors)} samples failed, e.g. {next(iter(model.last.errors.values()))}")
-    if model.last is not None:
-        notes.extend(model.last.nan_report())
+    notes = _run_notes(res.notes, model)
     return MorrisResult(res.problem, res.outputs, res.trajectories, res.n_evaluations, res.indices, tuple(notes),
                         res.elapsed_s, seed)
 

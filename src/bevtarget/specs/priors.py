@@ -182,14 +182,15 @@ def fit_priors(exclude: str | None = None, cars: list[CarSpec] | None = None) ->
                "A / (width x height): 0.84 (validation DEFAULTS, Hucho ch. 4: 0.80-0.85); sd 0.015: engineering "
                f"estimate covering that range (the {len(areas)} table cars publishing A give "
                + ", ".join(f"{a:.3f}" for a in areas) + ")"))
-    add(_fit(rows, "frontal_area_from_mass", "frontal_area_m2", "normal", ("curb_mass_kg",), 1.8, 3.5,
-             src + ": frontal area [m²] (published, else 0.84 W H) = a + b curb mass [kg] (no width/height published)"))
-    add(_fit(rows, "height_from_mass", "height_m", "normal", ("curb_mass_kg",), 1.3, 1.9,
-             src + ": height [m] = a + b curb mass [kg] (sets the CG height, 0.37 H)"))
-    add(_fit(rows, "wheelbase_from_mass", "wheelbase_m", "normal", ("curb_mass_kg",), 2.3, 3.3,
-             src + ": wheelbase [m] = a + b curb mass [kg]"))
-    add(_fit(rows, "tire_radius_from_mass", "radius_m", "normal", ("curb_mass_kg",), 0.28, 0.40,
-             src + ": unloaded radius of the driven tyre [m] (ISO size) = a + b curb mass [kg]"))
+    # sizes that scale with the curb mass: quantity = a + b curb mass [kg]
+    for name, target, lo, hi, what in (
+        ("frontal_area_from_mass", "frontal_area_m2", 1.8, 3.5,
+         "frontal area [m²] (published, else 0.84 W H; used when no width/height is published)"),
+        ("height_from_mass", "height_m", 1.3, 1.9, "height [m] (sets the CG height, 0.37 H)"),
+        ("wheelbase_from_mass", "wheelbase_m", 2.3, 3.3, "wheelbase [m]"),
+        ("tire_radius_from_mass", "radius_m", 0.28, 0.40, "unloaded radius of the driven tyre [m] (ISO size)"),
+    ):
+        add(_fit(rows, name, target, "normal", ("curb_mass_kg",), lo, hi, src + f": {what} = a + b curb mass [kg]"))
     # --- drivetrain speeds
     add(_fit(rows, "speed_margin", "speed_margin", "lognormal", (), 1.0, 1.5,
              src + ": (motor speed limit at the wheel) / published top speed of the cars publishing both the gear "
