@@ -396,6 +396,7 @@ def gigabyte_sheet_xlsx(folder0, tmp_path_factory) -> bytes:
     return data
 
 
+@pytest.mark.slow
 def test_folder_xlsx_zip_bomb_is_refused_before_unpacking(folder, gigabyte_sheet_xlsx):
     (folder / "body.xlsx").write_bytes(gigabyte_sheet_xlsx)
     t0 = time.perf_counter()

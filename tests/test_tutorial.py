@@ -26,6 +26,7 @@ def test_tutorial_has_code():
     assert len(_blocks()) >= 8
 
 
+@pytest.mark.slow
 def test_tutorial_runs(tmp_path, monkeypatch, capsys):
     from bevtarget.architecture import SpaceRules
     from bevtarget.database import build_database

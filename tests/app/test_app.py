@@ -145,6 +145,7 @@ def test_locked_stages_until_done(app_env: Path) -> None:
 
 
 # --------------------------------------------------------------------------- the six stages
+@pytest.mark.slow
 def test_case_study_through_all_six_stages(app_env: Path) -> None:
     at = new_app()
     # 1. required targets: the thesis case study

@@ -107,6 +107,7 @@ def test_bogus_scheduler(tmp_path: Path) -> None:
     assert not db.exists()
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_fails_fast(tmp_path: Path) -> None:
     import distributed  # noqa: F401 - imported before the clock starts
 
@@ -123,6 +124,7 @@ def test_unreachable_scheduler_fails_fast(tmp_path: Path) -> None:
     _clean_error(res, "tcp://127.0.0.1:9", "5 s")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupt_is_one_line_and_128_plus_signal(tmp_path: Path, sig: int, code: int) -> None:
     import json

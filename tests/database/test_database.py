@@ -173,6 +173,7 @@ def _cli(*args: str) -> list[str]:
     return [sys.executable, "-c", "from bevtarget.cli import app; app()", *args]
 
 
+@pytest.mark.slow
 def test_kill_9_then_resume_loses_and_duplicates_nothing(tmp_path: Path) -> None:
     path = tmp_path / "k.duckdb"
     env = {**os.environ, "BEVTARGET_HOME": str(tmp_path)}
@@ -201,6 +202,7 @@ def test_kill_9_then_resume_loses_and_duplicates_nothing(tmp_path: Path) -> None
     _assert_same_rows(_rows(ref), df, check)
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_workers_saves_rows_and_resumes(small_db: Path, tmp_path: Path) -> None:
     path = tmp_path / "c.duckdb"
     env = {**os.environ, "BEVTARGET_HOME": str(tmp_path)}
@@ -223,6 +225,7 @@ def test_ctrl_c_stops_workers_saves_rows_and_resumes(small_db: Path, tmp_path: P
     _assert_same_rows(_rows(small_db), df, SPACE[:6])  # worker processes give the in-process numbers
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_rows(small_db: Path, tmp_path: Path) -> None:
     pytest.importorskip("distributed")
     path = tmp_path / "d.duckdb"

@@ -89,6 +89,7 @@ def test_thesis_example_vehicle_matches_table25():
     assert v.front.drive.transmission.ratio == v.rear.drive.transmission.ratio == 9.19
 
 
+@pytest.mark.slow
 def test_thesis_example_reliability():
     """Spec Tables 25-26, vehicle-specific curves: mean reliability >= 99 % (thesis: 99.21 %)."""
     rep = rule_based(thesis_example_vehicle(), THESIS_TABLE26_CHANGES_PCT, workers=2)

@@ -115,6 +115,7 @@ def test_missing_model_file_is_a_clean_error(tmp_path):
         load_surrogate(tmp_path / "none.joblib")
 
 
+@pytest.mark.slow
 def test_cli_fit_and_predict(small_db, tmp_path):
     model = tmp_path / "m.joblib"
     r = runner.invoke(app, ["surrogate", "fit", "--db", str(small_db), "--figures", ",".join(FIGS), "--save",

@@ -20,7 +20,8 @@ from bevtarget.targeting.casestudy import CASE_STUDY_PRIORITIES, CASE_STUDY_TARG
 from bevtarget.targeting.study import choose_architecture
 from bevtarget.targeting.validate import validate_study
 
-pytestmark = pytest.mark.filterwarnings("ignore::bevtarget.database.DatabaseWarning")
+pytestmark = [pytest.mark.filterwarnings("ignore::bevtarget.database.DatabaseWarning"),
+              pytest.mark.slow]  # the module's architecture database takes 20-40 s to build
 
 
 @pytest.fixture(scope="module")

@@ -107,6 +107,7 @@ def test_open_by_name_folder_or_twin_and_bad_twins(tmp_path):
 
 
 # --------------------------------------------------------------------------- stages
+@pytest.mark.slow
 def test_stages_record_everything_and_reopen_from_the_twin(tmp_path, db, db_path):
     s = Study.create("flow", folder=tmp_path, targets=TARGETS)
     res = research(s, db, db_path=db_path)
@@ -210,6 +211,7 @@ def test_help(cmd):
     assert r.exit_code == 0 and "--json" in r.output
 
 
+@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::bevtarget.database.DatabaseWarning")
 def test_cli_stages(tmp_path, db_path):
     common = ["--studies", str(tmp_path)]
