@@ -946,6 +946,9 @@ def gen_cli(rng: random.Random) -> Case:
         (["status", "sedan", "--tests", "wltc", "--bogus-option"], "invalid", "unknown option", {}),
         (["architecture", "show", "99999999999999"], "invalid", "architecture show bad code", {}),
         (["catalog", "show", "../../etc/passwd"], "invalid", "catalog show path", {}),
+        (["catalog", "show", "MTR²"], "invalid", "catalog show superscript id", {}),
+        (["catalog", "show", "packs/²"], "invalid", "catalog show kind/superscript", {}),
+        (["architecture", "show", "522221101102²"], "invalid", "architecture show superscript digit", {}),
     ]
     argv, exp, mut, files = rng.choice(choices)
     return Case("cli", mut, exp, {"op": "cli", "argv": argv}, dict(files))

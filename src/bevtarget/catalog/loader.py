@@ -150,14 +150,14 @@ class Catalog:
         key = entry_id.strip().lower().replace(".yaml", "")
         if "/" in key:
             kind, _, rest = key.partition("/")
-            if kind in KIND_PREFIX and rest.isdigit():
+            if kind in KIND_PREFIX and rest.isascii() and rest.isdigit():
                 key = f"{KIND_PREFIX[kind]}{rest}"
             else:
                 key = rest
         if key in self.cells:
             return "cells", self.cells[key]
         for kind, prefix in KIND_PREFIX.items():
-            if key.startswith(prefix) and key[len(prefix):].isdigit():
+            if key.startswith(prefix) and key[len(prefix):].isascii() and key[len(prefix):].isdigit():
                 table = self.kinds()[kind]
                 code = int(key[len(prefix):])
                 if code in table:
