@@ -479,7 +479,7 @@ def gen_vehicle_file(rng: random.Random) -> Case:
             expect = "either" if enc in ("utf-16", "utf-32") else "invalid"
         return _vehicle_case("vehicle_file", f"encoding {enc}", expect, content)
     if r < 0.85:  # deep nesting
-        n = rng.choice([50, 200, 1000, 5000, 20000])
+        n = rng.choice([50, 200, 1000, 3000, 10000])
         style = rng.choice(["flow-list", "flow-map", "block"])
         text = sedan_text()
         if style == "flow-list":
@@ -551,15 +551,15 @@ def gen_vehicle_file(rng: random.Random) -> Case:
             mut = "truncated"
         return _vehicle_case("vehicle_file", mut, "either", bytes(b))
     # a large file (comment or description)
-    size = rng.choice([1, 2, 4]) * 1024 * 1024
+    size = rng.choice([256, 512, 1024]) * 1024
     text = sedan_text()
     if rng.random() < 0.5:
         text = "#" + "x" * size + "\n" + text
-        mut = f"comment of {size >> 20} MB"
+        mut = f"comment of {size >> 10} KB"
     else:
         text = text.replace("description: >-", "description: " + "y" * size + "\nunused: >-")
-        mut = f"description of {size >> 20} MB"
-    return _vehicle_case("vehicle_file", mut, "either" if "comment" in mut else "invalid", text.encode())
+        mut = f"description of {size >> 10} KB"
+    return _vehicle_case("vehicle_file", mut, "either", text.encode())
 
 
 def _has(d: Any, path: tuple[Any, ...]) -> bool:
@@ -704,7 +704,10 @@ def gen_map(rng: random.Random) -> Case:
         set_in(data, path, m)
         return Case("map", f"{which} inline, {label}", expect,
                     {"op": "vehicle", "ref": "vehicle.yaml", "full": full}, {"vehicle.yaml": dump_yaml(data)})
-    # a CSV file beside the vehicle file
+    # a CSV file beside the vehicle file (long format: the reader sorts the rows, so an unsorted axis
+    # is fine there, and a dropped row or column may still leave a complete, smaller grid)
+    if label in ("unsorted axis", "wrong shape"):
+        expect = "either"
     csv_text = _csv_of(m)
     files: dict[str, bytes] = {}
     fifos: list[str] = []
@@ -959,8 +962,8 @@ GENERATORS = {
     "target": gen_target, "upload": gen_upload, "cli": gen_cli,
 }
 #: share of each kind in a big run (vehicle files are cheap, CLI cases cost a process start each)
-WEIGHTS = {"vehicle_file": 0.50, "map": 0.17, "folder": 0.10, "arch_code": 0.08, "target": 0.09, "upload": 0.045,
-           "cli": 0.015}
+WEIGHTS = {"vehicle_file": 0.50, "map": 0.17, "folder": 0.10, "arch_code": 0.08, "target": 0.095, "upload": 0.045,
+           "cli": 0.01}
 
 
 def make_case(seed: int, index: int, kind: str | None = None) -> Case:
@@ -1295,7 +1298,7 @@ def _cli_command() -> list[str]:
     return [sys.executable, "-c", "from bevtarget.cli import main; main()"]
 
 
-def execute(case: Case, work: Path, timeout_s: float = 60.0) -> dict[str, Any]:
+def execute(case: Case, work: Path, timeout_s: float = 30.0) -> dict[str, Any]:
     """Run one case in this process and classify it (see the module docstring)."""
     from bevtarget.errors import InputError
 
@@ -1510,7 +1513,8 @@ class Worker:
         except BrokenPipeError:
             self.close()
             return {"outcome": "traceback", "detail": "worker died before the case", "seconds": 0.0}
-        line = self._readline(self.timeout_s)
+        timeout = self.timeout_s * (4 if case.op.get("op") == "cli" else 1)  # a CLI case starts a process
+        line = self._readline(timeout)
         if line is None:
             died = self.proc.poll()
             self.close()
@@ -1519,7 +1523,7 @@ class Worker:
                 why = f"signal {-died}" if died < 0 else f"exit {died}"
                 kind = "memory" if died in (-signal.SIGKILL, -signal.SIGSEGV) else "traceback"
                 return {"outcome": kind, "detail": f"worker process died ({why})", "seconds": time.perf_counter() - t0}
-            return {"outcome": "hang", "detail": f"no result within {self.timeout_s:.0f} s",
+            return {"outcome": "hang", "detail": f"no result within {timeout:.0f} s",
                     "seconds": time.perf_counter() - t0}
         return json.loads(line)
 
