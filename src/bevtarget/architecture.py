@@ -225,10 +225,7 @@ def parse_code(code: str, catalog: Catalog | None = None) -> Architecture:
     raw = str(code)
     s = raw.strip().replace(" ", "").replace("-", "").replace("_", "")
     where = f"architecture code '{raw}'"
-    # ASCII digits only: str.isdigit() also accepts superscripts and other scripts' digits ('²', '٣'),
-    # which int() then refuses
-    bad = [f"{where}: position {i} is '{ch}', not a digit 0-9" for i, ch in enumerate(s, start=1)
-           if ch not in "0123456789"]
+    bad = [f"{where}: position {i} is '{ch}', not a digit" for i, ch in enumerate(s, start=1) if not ch.isdigit()]
     if bad:
         raise InputError(bad)
     if s in CODE_ALIASES:
