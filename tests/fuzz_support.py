@@ -60,6 +60,14 @@ SEDAN_YAML = SRC / "bevtarget" / "examples" / "sedan.yaml"
 # --------------------------------------------------------------------------- the checker
 #: WLTC speed-trace tolerance [km/h] (Reg. (EU) 2017/1151 Sub-Annex 6 §2.6.8.3: ±2 km/h around the trace)
 WLTC_SPEED_TOL_KMH = 2.0
+#: the speed outside the band this long in a row: the car did not drive the cycle [s]
+#: (PEV break-off criterion, Reg. (EU) 2017/1151 Sub-Annex 8 §3.4.4.1.3)
+BREAK_OFF_S = 4.0
+#: a pointwise WLTC speed error no car inside the band (±2 km/h, ±1 s: up to ~8 km/h on the steepest
+#: slope) or excused for < 4 s at its drive limit can reach [km/h]; used where only figures are known
+WLTC_SPEED_ERR_HARD_KMH = 25.0
+#: figures that are evidence of validity and stay published (the gate's DIAGNOSTIC_KEYS)
+DIAGNOSTIC_KEYS = frozenset({"wltc_max_speed_error_kmh", "energy_audit_max_rel_error"})
 #: largest energy-audit error a published figure may have [-]
 AUDIT_TOL = 1e-3
 #: physical lower bound of a road car's consumption at the battery [Wh/km] (a 1-seat eco-marathon
@@ -141,8 +149,6 @@ def physical_problems(figures: dict[str, Any], reasons: dict[str, str] | None = 
             out.append(f"{k}: {v:.4g} m/s² outside (0, {MAX_ACCEL_MPS2:.3g}]")
         if k == "wltc_regen_recovered_wh_per_km" and v < 0:
             out.append(f"{k}: {v:.4g} is negative")
-        if k == "energy_audit_max_rel_error" and v > AUDIT_TOL:
-            out.append(f"{k}: energy audit error {v:.3g} above {AUDIT_TOL:g} published")
     nominal, pack = f.get("nominal_energy_kwh"), f.get("pack_mass_kg")
     if nominal is not None and pack and nominal * 1000.0 / pack > MAX_PACK_WH_PER_KG:
         out.append(f"nominal_energy_kwh: {nominal:.4g} kWh in a {pack:.4g} kg pack is "
@@ -150,11 +156,71 @@ def physical_problems(figures: dict[str, Any], reasons: dict[str, str] | None = 
     if usable is not None and nominal is not None and usable > nominal * (1 + 1e-9):
         out.append(f"usable_energy_kwh: {usable:.4g} above the nominal {nominal:.4g}")
     err = f.get("wltc_max_speed_error_kmh")
-    if err is not None and err > WLTC_SPEED_TOL_KMH:
+    if err is not None and err > WLTC_SPEED_ERR_HARD_KMH:
         for k in WLTC_DEPENDENT:
             if f.get(k) is not None:
                 out.append(f"{k}: published although the WLTC speed error is {err:.3g} km/h "
-                           f"(> {WLTC_SPEED_TOL_KMH:g})")
+                           f"(> {WLTC_SPEED_ERR_HARD_KMH:g})")
+    audit = f.get("energy_audit_max_rel_error")
+    if audit is not None and audit > AUDIT_TOL and not any(
+            "audit" in str(reasons.get(k, "")) for k, v in f.items() if v is None):
+        out.append(f"energy_audit_max_rel_error: {audit:.3g} > {AUDIT_TOL:g} and no figure withheld for it")
+    return out
+
+
+def band_breakoff_s(time_s: Any, speed_mps: Any, ref_mps: Any, band_kmh: float = WLTC_SPEED_TOL_KMH,
+                    band_s: float = 1.0) -> float:
+    """Longest stretch [s] the speed spends outside the WLTC tolerance band.
+
+    The band (Reg. (EU) 2017/1151 Sub-Annex 6 §2.6.8.3): ``band_kmh`` above the highest and below
+    the lowest point of the trace within ±``band_s``. Computed here independently of the program.
+    """
+    import numpy as np
+
+    t = np.asarray(time_s, dtype=float)
+    v = np.asarray(speed_mps, dtype=float) * 3.6
+    r = np.asarray(ref_mps, dtype=float) * 3.6
+    if v.size < 2:
+        return 0.0
+    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(r))):
+        return math.inf
+    dt = float(t[1] - t[0]) or 1.0
+    k = max(int(round(band_s / dt)), 0)
+    pad = np.pad(r, k, mode="edge")
+    lo = np.array([pad[i:i + 2 * k + 1].min() for i in range(r.size)]) - band_kmh
+    hi = np.array([pad[i:i + 2 * k + 1].max() for i in range(r.size)]) + band_kmh
+    out = (v < lo - 1e-9) | (v > hi + 1e-9)
+    longest = run = 0
+    for o in out:
+        run = run + 1 if o else 0
+        longest = max(longest, run)
+    return longest * dt
+
+
+def status_problems(st: Any) -> list[str]:
+    """:func:`physical_problems` of a ``Status``, plus checks on its runs (traces, audits).
+
+    * WLTC: the speed outside the tolerance band for ``BREAK_OFF_S`` or more in a row (the car
+      did not drive the cycle: Reg. (EU) 2017/1151 Sub-Annex 8 §3.4.4.1.3) -> every WLTC
+      consumption, range and efficiency must be None.
+    * Every run whose energy audit error exceeds ``AUDIT_TOL`` -> its figures must be None.
+    """
+    out = physical_problems(st.figures, st.reasons)
+    res = st.results.get("wltc")
+    if res is not None and "wltc" in res.traces:
+        tr = res.traces["wltc"]
+        stretch = band_breakoff_s(tr["time_s"][:-1], tr["speed_mps"][:-1], tr["speed_ref_mps"][:-1])
+        if stretch >= BREAK_OFF_S:
+            for k in WLTC_DEPENDENT:
+                if st.figures.get(k) is not None:
+                    out.append(f"{k}: published although the speed left the WLTC band for {stretch:.0f} s")
+    for name, r in st.results.items():
+        bad = {a: au.rel_error for a, au in r.audits.items() if not au.rel_error <= AUDIT_TOL}
+        if bad:
+            pub = [k for k in r.figures if st.figures.get(k) is not None and k not in DIAGNOSTIC_KEYS]
+            if pub:
+                out.append(f"{name}: {', '.join(pub[:3])} published although the energy audit of "
+                           f"{', '.join(bad)} does not close ({max(bad.values()):.3g})")
     return out
 
 
@@ -1280,7 +1346,7 @@ def _status_outcome(vehicle: Any, full: bool) -> tuple[str, str]:
 
     cv = compile_vehicle(vehicle)
     st = run_status(cv, None if full else ["wltc", "acceleration"])
-    probs = physical_problems(st.figures, st.reasons)
+    probs = status_problems(st)
     if probs:
         return "unphysical", "; ".join(probs[:4])
     return "accepted", ""
