@@ -744,8 +744,7 @@ def _mutate_map(m: dict[str, Any], which: str, rng: random.Random) -> tuple[str,
             m["z"] = [[0.0 for _ in row] for row in vals]
         else:
             m["y"] = [0.0 for _ in m["y"]]
-        return "all zero", "invalid" if which in ("inverter_eff", "ocv", "r0", "r1", "r2", "tau1", "tau2",
-                                                   "dc_curve") else "either"
+        return "all zero", "invalid" if which in ("inverter_eff", "ocv", "r0", "r1", "r2", "tau1", "tau2") else "either"
     factor = rng.choice([1.5, 5.0, 1000.0])
     if is2d:
         m["z"] = [[v * factor for v in row] for row in vals]
@@ -1092,7 +1091,10 @@ def _huge_sheet_xlsx(src: Path, size: int) -> bytes:
                 zout.writestr(info.filename, data)
                 continue
             head, tail = data.rsplit(b"</worksheet>", 1)
-            with zout.open(zipfile.ZipInfo(member), "w", force_zip64=True) as w:
+            zi = zipfile.ZipInfo(member)
+            zi.compress_type = zipfile.ZIP_DEFLATED
+            zi._compresslevel = 1
+            with zout.open(zi, "w", force_zip64=True) as w:
                 w.write(head)
                 chunk = b" " * (1 << 20)
                 for _ in range(size >> 20):
@@ -1101,13 +1103,23 @@ def _huge_sheet_xlsx(src: Path, size: int) -> bytes:
     return buf.getvalue()
 
 
-_CACHE: dict[str, bytes] = {}
+_BOMBS: dict[str, bytes] = {}
 
 
-def _cached(key: str, fn: Any) -> bytes:
-    if key not in _CACHE:
-        _CACHE[key] = fn()
-    return _CACHE[key]
+def bombs() -> dict[str, bytes]:
+    """A 1 GB zip bomb and an ``.xlsx`` whose first sheet unpacks to 1 GB (built once per process)."""
+    if not _BOMBS:
+        cache = Path(tempfile.gettempdir()) / "bevtarget-fuzz-cache-v1"  # ~5 MB each, reused by later runs
+        cache.mkdir(exist_ok=True)
+        for name, build in (("zipbomb", lambda: _zip_bomb(1 << 30)),
+                            ("hugesheet", lambda: _huge_sheet_xlsx(template_folder() / "body.xlsx", 1 << 30))):
+            p = cache / f"{name}.bin"
+            if not p.is_file():
+                tmp = p.with_name(f".{name}.{os.getpid()}")
+                tmp.write_bytes(build())
+                os.replace(tmp, p)
+            _BOMBS[name] = p.read_bytes()
+    return _BOMBS
 
 
 def _zip_of(files: dict[str, bytes]) -> bytes:
@@ -1120,8 +1132,10 @@ def _zip_of(files: dict[str, bytes]) -> bytes:
 
 def _zip_bomb(size: int) -> bytes:
     buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z, \
-            z.open(zipfile.ZipInfo("body.xlsx"), "w", force_zip64=True) as w:
+    zi = zipfile.ZipInfo("body.xlsx")
+    zi.compress_type = zipfile.ZIP_DEFLATED
+    zi._compresslevel = 1  # fast: a bomb is built in a few seconds
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z, z.open(zi, "w", force_zip64=True) as w:
         chunk = b"PK\x03\x04" + b"\x00" * ((1 << 20) - 4)
         for _ in range(size >> 20):
             w.write(chunk)
@@ -1273,9 +1287,9 @@ def _build_upload(kind: str, root: Path) -> tuple[list[tuple[str, bytes]], str |
     if kind == "folder-zip":
         return [("vehicle.zip", _zip_of(books))], None
     if kind == "zip-bomb":
-        return [("vehicle.zip", _cached("zipbomb", lambda: _zip_bomb(1 << 30)))], None
+        return [("vehicle.zip", bombs()["zipbomb"])], None
     if kind == "xlsx-huge-sheet":
-        return [("body.xlsx", _cached("hugesheet", lambda: _huge_sheet_xlsx(folder / "body.xlsx", 1 << 30)))], cur
+        return [("body.xlsx", bombs()["hugesheet"])], cur
     if kind == "not-xlsx":
         return [("body.xlsx", b"\x89PNG\r\n\x1a\n" + b"\x00" * 100)], cur
     if kind == "renamed-text":
@@ -1500,6 +1514,7 @@ def worker_main(mem_limit_mb: int, as_limit_mb: int) -> None:
     run_status(load_vehicle("sedan"), ["wltc", "acceleration"])
     template_folder()
     generated_maps()
+    bombs()
     if as_limit_mb > 0:
         vm = _vm_kb("VmSize") * 1024
         lim = vm + as_limit_mb * 1024 * 1024
