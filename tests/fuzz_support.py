@@ -1482,8 +1482,11 @@ def _cli_outcome(case: Case, root: Path, timeout_s: float) -> tuple[str, str]:
             d = json.loads(out[out.index("{"):])
         except ValueError:
             return "traceback", "exit 0 but no JSON on stdout"
-        figs = {k: v for k, v in d.items() if k not in ("vehicle", "reasons", "info", "elapsed_s")
-                and not isinstance(v, dict | list | str)}
+        from bevtarget.procedures.status import FIGURE_LABELS
+
+        figs = {k: v for k, v in d.items() if k in FIGURE_LABELS}
+        if not figs:
+            return "traceback", "exit 0 but no figure in the JSON"
         probs = physical_problems(figs, d.get("reasons") or {})
         if probs:
             return "invalid_accepted", "; ".join(probs[:4])
