@@ -29,7 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import fuzz_support as fz  # noqa: E402
 
 DEFAULT_SEED = 14
-FAILING = ("traceback", "hang", "memory", "invalid_accepted", "harness_error")
+FAILING = ("traceback", "hang", "memory", "invalid_accepted", "harness_error", "valid_refused")
 
 
 def _atomic_write(path: Path, text: str) -> None:
