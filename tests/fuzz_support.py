@@ -508,8 +508,8 @@ def gen_vehicle_file(rng: random.Random) -> Case:
         garbage = rng.choice([[1, 2, 3], "body", 42, {"a": {"b": {"c": [None, {}]}}}, [{"curb_mass_kg": 2000}],
                               None, True])
         set_in(data, path, garbage)
-        return _vehicle_case("vehicle_file", f"garbage {'.'.join(path)}={str(garbage)[:30]}", "invalid",
-                             dump_yaml(data))
+        exp = "either" if path == ("name",) and isinstance(garbage, str) else "invalid"  # a name is text
+        return _vehicle_case("vehicle_file", f"garbage {'.'.join(path)}={str(garbage)[:30]}", exp, dump_yaml(data))
     if r < 0.74:  # duplicate keys (YAML keeps the last silently)
         text = sedan_text()
         kind = rng.choice(["top", "nested", "same"])
@@ -744,7 +744,8 @@ def _mutate_map(m: dict[str, Any], which: str, rng: random.Random) -> tuple[str,
             m["z"] = [[0.0 for _ in row] for row in vals]
         else:
             m["y"] = [0.0 for _ in m["y"]]
-        return "all zero", "invalid" if which in ("inverter_eff", "ocv", "r0", "r1", "r2", "tau1", "tau2") else "either"
+        # R1 = R2 = 0 is "no RC pair" (the schema's r1_fraction may be 0); R0, tau, OCV, efficiency must be > 0
+        return "all zero", "invalid" if which in ("inverter_eff", "ocv", "r0", "tau1", "tau2") else "either"
     factor = rng.choice([1.5, 5.0, 1000.0])
     if is2d:
         m["z"] = [[v * factor for v in row] for row in vals]
