@@ -1018,6 +1018,21 @@ def gen_cli(rng: random.Random) -> Case:
         (["catalog", "show", "MTR²"], "invalid", "catalog show superscript id", {}),
         (["catalog", "show", "packs/²"], "invalid", "catalog show kind/superscript", {}),
         (["architecture", "show", "522221101102²"], "invalid", "architecture show superscript digit", {}),
+        (["optimize", "solve", "sedan", "--target", "wltc_range_km>=.", "--free", "curb_mass_kg"], "invalid",
+         "optimize solve target '.'", {}),
+        (["optimize", "solve", "sedan", "--target", "wltc_range_km>=1e400", "--free", "curb_mass_kg"],
+         "invalid", "optimize solve target 1e400", {}),
+        (["optimize", "solve", "sedan", "--target", "wltc_range_km>=300", "--free", "bogus_param"], "invalid",
+         "optimize solve unknown free parameter", {}),
+        (["surrogate", "predict", "5222211011021", "--model", "model.joblib"], "invalid", "surrogate file of text",
+         {"model.joblib": b"not a model"}),
+        (["surrogate", "predict", "5222211011021", "--set", "curb_mass_kg=nan", "--model", "missing.joblib"],
+         "invalid", "surrogate predict nan, missing model", {}),
+        (["sensitivity", "matrix", "sedan", "--params", "bogus"], "invalid", "sensitivity bad param", {}),
+        (["sensitivity", "matrix", "sedan", "--params", "curb_mass_kg", "--vary", "curb_mass_kg=nan,inf"], "invalid",
+         "sensitivity vary nan", {}),
+        (["choose", "no_such_study", "--rank", "1"], "invalid", "choose in a missing study", {}),
+        (["status", "sedan", "--tests", "wltc", "--out", "/dev/full/x"], "invalid", "--out under /dev/full", {}),
     ]
     argv, exp, mut, files = rng.choice(choices)
     return Case("cli", mut, exp, {"op": "cli", "argv": argv}, dict(files))
