@@ -100,13 +100,7 @@ def parse_target(text: str | Target) -> Target:
     m = _TARGET_RE.match(text)
     if not m:
         raise InputError([f"target '{text}': write KEY>=VALUE, KEY<=VALUE or KEY==VALUE, e.g. wltc_range_km>=526"])
-    key, op = m.group(1), m.group(2)
-    try:
-        val = float(m.group(3))
-    except ValueError:
-        val = math.nan
-    if not math.isfinite(val):
-        raise InputError([f"target '{text}': '{m.group(3)}' is not a finite number"])
+    key, op, val = m.group(1), m.group(2), float(m.group(3))
     op = {"<": "<=", ">": ">=", "=": "=="}.get(op, op)
     if key not in FIGURE_LABELS:
         try:
