@@ -1467,7 +1467,13 @@ def _target_outcome(case: Case) -> tuple[str, str]:
         from bevtarget.optimize.inverse import parse_target
 
         t = parse_target(text)
-        bad = [] if _is_num(t.value) and math.isfinite(t.value) else [f"value {t.value!r} not finite"]
+        vals = {a: getattr(t, a) for a in ("value", "min_value", "max_value") if getattr(t, a, None) is not None}
+        bad = [f"{a} {v!r} not finite" for a, v in vals.items() if not (_is_num(v) and math.isfinite(v))]
+        if not vals:
+            bad.append("no bound")
+        lo, hi = getattr(t, "min_value", None), getattr(t, "max_value", None)
+        if lo is not None and hi is not None and lo > hi:
+            bad.append(f"min {lo} > max {hi}")
     return ("invalid_accepted", "; ".join(bad)) if bad else ("accepted", "")
 
 
