@@ -18,9 +18,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import safe_files
 from bevtarget.catalog.schema import (
     KIND_MODELS,
     KIND_PREFIX,
@@ -34,7 +34,8 @@ from bevtarget.catalog.schema import (
     TransmissionEntry,
     WheelEntry,
 )
-from bevtarget.errors import InputError
+from bevtarget.components.battery import pack_mass_kg, usable_energy_wh
+from bevtarget.errors import InputError, format_validation_error
 from bevtarget.vehicle.schema import Battery
 
 # keys that are identity/provenance, not values needing a source
@@ -52,7 +53,7 @@ class BatteryPack:
     """An HVBS entry resolved with its cell: what the rest of bevtarget uses.
 
     ``mass_kg`` = cells x cell mass x (1 + overhead_mass_fraction) (the vehicle model's
-    pack mass, ``bevtarget.sim.compile``); ``nominal_energy_kwh`` = cells x capacity x
+    pack mass, ``bevtarget.components.battery.pack_mass_kg``); ``nominal_energy_kwh`` = cells x capacity x
     nominal voltage; ``usable_energy_kwh`` = the vehicle model's UBE of the window
     ``soc_min..soc_max``; ``cost_usd`` = nominal energy x (cell + integration $/kWh).
     """
@@ -83,7 +84,7 @@ class BatteryPack:
 
     @property
     def mass_kg(self) -> float:
-        return self.cells_mass_kg * (1.0 + self.entry.pack.overhead_mass_fraction)
+        return pack_mass_kg(self.n_cells, self.cell_entry.cell.mass_kg, self.entry.pack.overhead_mass_fraction)
 
     @property
     def nominal_energy_kwh(self) -> float:
@@ -92,11 +93,8 @@ class BatteryPack:
 
     @property
     def usable_energy_kwh(self) -> float:
-        # the vehicle model's own UBE definition (one implementation); it reads only
-        # ``.battery`` of the vehicle it is given
-        from bevtarget.sim.compile import battery_usable_energy_wh
-
-        return battery_usable_energy_wh(self.battery) / 1000.0
+        # the vehicle model's own UBE definition (one implementation, components.battery)
+        return usable_energy_wh(self.battery) / 1000.0
 
     @property
     def nominal_voltage_v(self) -> float:
@@ -217,18 +215,17 @@ def provenance_problems(data: dict[str, Any], fname: str) -> list[str]:
 
 
 def _validation_lines(err: ValidationError, fname: str, model: type[BaseModel]) -> list[str]:
-    from bevtarget.vehicle.load import format_validation_error
-
     return format_validation_error(err, fname, model)
 
 
+def _read_yaml_bytes(path: Path) -> tuple[bytes, Any]:
+    """(bytes, data) of a catalog YAML file (regular file, size, UTF-8, duplicate keys, depth, aliases)."""
+    raw = safe_files.read_bytes(path, max_bytes=safe_files.MAX_TEXT_BYTES, what="catalog YAML file")
+    return raw, safe_files.load_yaml(safe_files.decode_text(raw, str(path)), str(path))
+
+
 def _read_yaml(path: Path) -> Any:
-    try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError([f"{path}: cannot read file ({exc.strerror})"]) from None
-    except yaml.YAMLError as exc:
-        raise InputError([f"{path}: not valid YAML: {exc}"]) from None
+    return _read_yaml_bytes(path)[1]
 
 
 def _collect_files(roots: Sequence[Path]) -> dict[tuple[str, str], Path]:
@@ -306,8 +303,8 @@ def _load(root: Path, extra: tuple[Path, ...]) -> Catalog:
     info = None
     digest = hashlib.sha256()
     if info_path.is_file():
-        raw = _read_yaml(info_path)
-        digest.update(b"catalog.yaml\0" + info_path.read_bytes())
+        data, raw = _read_yaml_bytes(info_path)
+        digest.update(b"catalog.yaml\0" + data)
         try:
             info = CatalogInfo.model_validate(raw or {})
         except ValidationError as err:
@@ -318,9 +315,10 @@ def _load(root: Path, extra: tuple[Path, ...]) -> Catalog:
     entries: dict[str, dict[Any, Any]] = {k: {} for k in KIND_MODELS}
     where: dict[str, str] = {}
     for (kind, stem), path in sorted(files.items()):
-        digest.update(f"{kind}/{path.name}\0".encode() + path.read_bytes())
         try:
-            entry = parse_entry(kind, _read_yaml(path), str(path), stem)
+            data, raw = _read_yaml_bytes(path)
+            digest.update(f"{kind}/{path.name}\0".encode() + data)
+            entry = parse_entry(kind, raw, str(path), stem)
         except InputError as exc:
             problems += exc.problems
             continue

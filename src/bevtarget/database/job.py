@@ -22,7 +22,8 @@ from datetime import UTC, datetime
 from typing import Any
 
 import bevtarget
-from bevtarget.procedures.status import PROCEDURES, run_status
+from bevtarget.io.jsonsafe import json_safe
+from bevtarget.procedures.status import DEFAULT_TESTS, PROCEDURES, run_status
 
 _CATALOG: Any = None
 
@@ -38,15 +39,7 @@ def _catalog() -> Any:
 
 def default_settings() -> dict[str, Any]:
     """The procedure settings of a build as plain JSON data: {procedure: {field: value}}."""
-    return {name: _jsonable(dataclasses.asdict(mod.Settings())) for name, mod in PROCEDURES.items()}
-
-
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_jsonable(v) for v in o]
-    return o
+    return {name: json_safe(dataclasses.asdict(mod.Settings())) for name, mod in PROCEDURES.items()}
 
 
 def _tuples(o: Any) -> Any:
@@ -149,7 +142,7 @@ def _status(vehicle: Any, settings: dict[str, Any] | None, tests: list[str] | No
     """Run the status; if it raises, run procedure by procedure and keep what works."""
     from bevtarget.sim.compile import compile_vehicle
 
-    names = list(PROCEDURES) if tests is None else list(tests)
+    names = list(DEFAULT_TESTS) if tests is None else list(tests)
     ps = procedure_settings(settings)
     cv = compile_vehicle(vehicle)
     try:

@@ -49,18 +49,19 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import io
 import json
 import math
 import os
 import shutil
 import tempfile
-import types
-import typing
 import zipfile
+import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 from openpyxl import Workbook, load_workbook
 from openpyxl.styles import Alignment, Font, PatternFill
@@ -68,10 +69,10 @@ from openpyxl.utils import get_column_letter
 from openpyxl.utils.exceptions import InvalidFileException
 from pydantic import BaseModel, ValidationError
 
+from bevtarget import safe_files, schema_info, units
 from bevtarget.components import maps as gen
 from bevtarget.components.map_types import Map1D, Map2D
 from bevtarget.errors import InputError
-from bevtarget.vehicle.load import register_resolver
 from bevtarget.vehicle.schema import Vehicle
 
 FORMAT_NAME = "bevtarget vehicle folder"
@@ -138,28 +139,14 @@ MAP_SHEETS: dict[str, str] = {
     "dc_power_curve": "dc_power_curve",
 }
 
-_UNITS = (
-    ("_kg_per_m3", "kg/m³"), ("_kg_per_t", "kg/t"), ("_j_per_kgk", "J/(kg·K)"), ("_j_per_k", "J/K"),
-    ("_k_per_w", "K/W"), ("_kgm2", "kg·m²"), ("_m2", "m²"), ("_mps", "m/s"), ("_kmh", "km/h"), ("_rpm", "rpm"),
-    ("_nm", "N·m"), ("_kg", "kg"), ("_w", "W"), ("_m", "m"), ("_c", "°C"), ("_s", "s"), ("_ah", "Ah"),
-    ("_a", "A"), ("_v", "V"), ("_ohm", "Ω"), ("_pct", "%"),
-)
-
-
 def unit_of(name: str) -> str:
-    """Display unit of a field from its suffix ("-" for dimensionless numbers, "" for text)."""
-    for suf, u in _UNITS:
-        if name.endswith(suf):
-            return u
-    return ""
+    """Display unit of a numeric field from its name ("-" dimensionless; the registry ``bevtarget.units``)."""
+    return units.unit(name)
 
 
 # --------------------------------------------------------------------------- schema walk
-def _model_of(annotation: Any) -> type[BaseModel] | None:
-    for cand in typing.get_args(annotation) or (annotation,):
-        if isinstance(cand, type) and issubclass(cand, BaseModel):
-            return cand
-    return None
+_model_of = schema_info.model_of
+_leaf_kind = schema_info.leaf_kind
 
 
 def _is_map(annotation: Any) -> bool:
@@ -168,29 +155,9 @@ def _is_map(annotation: Any) -> bool:
 
 
 def _model_at(path: str) -> type[BaseModel]:
-    cur: type[BaseModel] = Vehicle
-    for part in path.split("."):
-        nxt = _model_of(cur.model_fields[part].annotation)
-        assert nxt is not None, path
-        cur = nxt
+    cur = schema_info.model_at(Vehicle, path)
+    assert cur is not None, path
     return cur
-
-
-def _leaf_kind(annotation: Any) -> tuple[str, tuple[Any, ...]]:
-    """("float" | "int" | "bool" | "str" | "literal", literal choices); Optional stripped."""
-    args = typing.get_args(annotation)
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
-        inner = [a for a in args if a is not type(None)]
-        annotation = inner[0] if len(inner) == 1 else annotation
-    if typing.get_origin(annotation) is typing.Literal:
-        return "literal", typing.get_args(annotation)
-    if annotation is bool:
-        return "bool", ()
-    if annotation is int:
-        return "int", ()
-    if annotation is float:
-        return "float", ()
-    return "str", ()
 
 
 def range_text(model: type[BaseModel], name: str) -> str:
@@ -202,15 +169,12 @@ def range_text(model: type[BaseModel], name: str) -> str:
     if kind == "bool":
         return "TRUE | FALSE"
     parts = []
-    for m in f.metadata:
-        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            v = getattr(m, attr, None)
-            if v is not None:
-                parts.append(f"{sym} {_g(v)}")
-        for attr, sym in (("min_length", "at least"), ("max_length", "at most")):
-            v = getattr(m, attr, None)
-            if v is not None and kind == "str":
-                parts.append(f"{sym} {v} character" + ("s" if v != 1 else ""))
+    syms = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    for attr, v in schema_info.constraints(f).items():
+        if attr in syms:
+            parts.append(f"{syms[attr]} {_g(v)}")
+        elif kind == "str":
+            parts.append(f"{'at least' if attr == 'min_length' else 'at most'} {v} character" + ("s" if v != 1 else ""))
     txt = " and ".join(parts)
     if kind == "int":
         txt = ("whole number " + txt).strip()
@@ -346,7 +310,7 @@ def _param_sheet(book: _Book, rows: list[_Row], sources: dict[str, str], title: 
             ws.cell(row=r, column=1, value=row.path)
             book.put(ws, r, 2, row.value)
             kind, _ = _leaf_kind(f.annotation)
-            ws.cell(row=r, column=3, value=unit_of(row.name) or ("-" if kind in ("float", "int") else ""))
+            ws.cell(row=r, column=3, value=unit_of(row.name) if kind in ("float", "int") else "")
             ws.cell(row=r, column=4, value=range_text(row.model, row.name))
             if src:
                 ws.cell(row=r, column=5, value=src)
@@ -530,11 +494,21 @@ class _Problems:
 
 
 def _open(path: Path) -> Any:
+    """The workbook at ``path``, after the zip, XML and size checks of ``safe_files.check_xlsx``."""
+    data = safe_files.check_xlsx(path, path.name)
     try:
-        return load_workbook(path, data_only=True)
-    except (InvalidFileException, zipfile.BadZipFile, KeyError, OSError, ValueError, TypeError) as exc:
-        raise InputError([f"{path.name}: cannot be read as an Excel workbook ({type(exc).__name__}: {exc}); "
+        wb = load_workbook(io.BytesIO(data), data_only=True)
+    except (InvalidFileException, zipfile.BadZipFile, KeyError, OSError, ValueError, TypeError, EOFError,
+            ElementTree.ParseError, zlib.error) as exc:
+        msg = " ".join(str(exc).split())[:200]
+        raise InputError([f"{path.name}: cannot be read as an Excel workbook ({type(exc).__name__}: {msg}); "
                           f"is it a .xlsx file saved by Excel or bevtarget?"]) from None
+    for ws in wb.worksheets:
+        if ws.max_row > safe_files.MAX_SHEET_ROWS or ws.max_column > safe_files.MAX_SHEET_COLUMNS:
+            raise InputError([f"{path.name}, sheet {ws.title}: uses {ws.max_row} rows x {ws.max_column} columns, more "
+                              f"than the {safe_files.MAX_SHEET_ROWS} x {safe_files.MAX_SHEET_COLUMNS} a vehicle "
+                              "workbook may use"])
+    return wb
 
 
 def _exact_values(wb: Any) -> dict[tuple[str, str], float]:
@@ -568,10 +542,10 @@ def _convert(value: Any, kind: str, choices: tuple[Any, ...]) -> tuple[Any, str 
         if isinstance(value, bool):
             return None, f"{value!r} is not a number"
         if isinstance(value, str):
-            try:
-                value = float(value.strip().replace(",", "."))
-            except ValueError:
-                return None, f"'{value}' is not a number"
+            problem = safe_files.number_problem(value)
+            if problem:
+                return None, problem
+            value = float(value.strip())
         if not isinstance(value, int | float):
             return None, f"{value!r} is not a number"
         if not math.isfinite(float(value)):
@@ -764,7 +738,7 @@ def _vehicle_book(folder: Path, problems: _Problems, data: dict[str, Any], sourc
         raise InputError([f"{file}, sheet contents, cell B1: expected '{FORMAT_NAME}', got {wc['B1'].value!r}; "
                           "not a bevtarget vehicle folder"])
     ver = wc["B2"].value
-    if not isinstance(ver, int) or ver > FORMAT_VERSION:
+    if not isinstance(ver, int) or isinstance(ver, bool) or ver > FORMAT_VERSION:
         raise InputError([f"{file}, sheet contents, cell B2: format version {ver!r} is not supported "
                           f"(this bevtarget reads up to {FORMAT_VERSION})"])
     contents: dict[str, str] = {}
@@ -928,11 +902,3 @@ def _format_errors(err: ValidationError, locs: dict[str, _Loc], skip: set[str] =
 def is_vehicle_folder(ref: str | Path) -> bool:
     p = Path(ref)
     return p.is_dir() and (p / VEHICLE_BOOK).is_file()
-
-
-def _resolve(ref: str) -> Vehicle | None:
-    """``load_vehicle`` resolver: a directory holding a vehicle.xlsx."""
-    return load_vehicle_folder(ref) if is_vehicle_folder(ref) else None
-
-
-register_resolver(_resolve)

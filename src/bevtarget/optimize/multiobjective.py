@@ -28,11 +28,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from bevtarget import units
 from bevtarget.errors import InputError
 from bevtarget.io.plots import save_figure
+from bevtarget.loader import load_vehicle
 from bevtarget.optimize.inverse import Target, parse_target
 from bevtarget.procedures.status import FIGURE_LABELS
-from bevtarget.sensitivity.evaluate import Progress, figure_label, procedures_for, run_jobs
+from bevtarget.sensitivity.evaluate import Progress, procedures_for, run_jobs
 from bevtarget.sensitivity.parameters import (
     apply_changes,
     base_value,
@@ -40,7 +42,6 @@ from bevtarget.sensitivity.parameters import (
     not_applicable,
     resolve_parameters,
 )
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 COST = "cost_usd"
@@ -195,7 +196,7 @@ class ParetoResult:
 
 
 def _label(key: str) -> str:
-    return "Cost of the main components [USD]" if key == COST else figure_label(key)
+    return units.label(key)
 
 
 def pareto_front(vehicle: Vehicle | str, params: Sequence[str] | Mapping[str, tuple[float, float]] | None,
@@ -361,7 +362,7 @@ def pareto_front(vehicle: Vehicle | str, params: Sequence[str] | Mapping[str, tu
                     F[i, j] = o.sign * v if np.isfinite(v) else 1e12
                 feasible = err is None
                 for j, t in enumerate(tgts):
-                    m = t.margin(vals.get(t.key))
+                    m = t.solver_margin(vals.get(t.key))
                     row[f"margin: {t}"] = m
                     G[i, j] = -m / t.scale() if math.isfinite(m) else 1e3
                     feasible = feasible and m >= 0

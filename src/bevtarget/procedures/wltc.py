@@ -17,19 +17,46 @@ from dataclasses import dataclass
 import numpy as np
 
 from bevtarget.data.cycles import WLTC_PHASES_S, wltc_class3b
-from bevtarget.procedures.base import Result
+from bevtarget.procedures.base import Result, VehicleLike, as_compiled
 from bevtarget.procedures.charging import ac_charge_efficiency
-from bevtarget.sim.compile import CompiledVehicle
 from bevtarget.sim.run import run_cycle
 
 
 @dataclass(frozen=True)
 class Settings:
+    """Settings of the WLTC run.
+
+    Attributes
+    ----------
+    dt_s : float
+        Time step [s]; the trace is defined at 1 Hz and linear in between (MODEL.md, convergence test).
+    soc_start : float or None
+        Displayed state of charge at the start [-] (0 = ``soc_min``, 1 = ``soc_max``); None = full.
+    """
     dt_s: float = 1.0  # the trace is defined at 1 Hz and linear in between; see MODEL.md (convergence test)
     soc_start: float | None = None  # displayed SoC; None = full
 
 
-def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
+def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
+    """One WLTC class 3b from a full battery at the vehicle's ambient temperature.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, CompiledVehicle, str or pathlib.Path
+        The vehicle or a reference to it (example name, file, architecture code, folder).
+    settings : Settings, optional
+        Time step [s], starting SoC [-].
+
+    Returns
+    -------
+    Result
+        Figures ``wltc_consumption_battery_wh_per_km`` and ``wltc_consumption_grid_wh_per_km``
+        [Wh/km], ``wltc_range_km`` [km], ``wltc_powertrain_efficiency`` [-],
+        ``wltc_front_torque_share`` [-], ``wltc_max_speed_error_kmh`` [km/h],
+        ``wltc_distance_km`` [km], ``wltc_regen_recovered_wh_per_km`` [Wh/km] and the
+        consumption of each phase ``wltc_<phase>_consumption_wh_per_km`` [Wh/km]. Trace ``"wltc"``.
+    """
+    cv = as_compiled(vehicle)
     cyc = wltc_class3b()
     r = run_cycle(cv, cyc, dt_s=settings.dt_s, soc_start=settings.soc_start, name="WLTC")
     tr = r.trace
@@ -40,7 +67,7 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
     wheel_pos = r.energy_wh("wheel_positive")
     inv_pos = r.energy_wh("inverter_in_positive")
     tqf, tqr = r.energy_wh("torque_time_front"), r.energy_wh("torque_time_rear")
-    speed_err = np.abs(tr["speed_mps"][:-1] - tr["speed_ref_mps"][:-1]).max() * 3.6
+    speed_err = np.abs(tr.steps("speed_mps") - tr.steps("speed_ref_mps")).max() * 3.6
     figures = {
         "wltc_consumption_battery_wh_per_km": cons,
         "wltc_consumption_grid_wh_per_km": cons / eta_ac,
@@ -52,8 +79,8 @@ def run(cv: CompiledVehicle, *, settings: Settings = Settings()) -> Result:
         "wltc_regen_recovered_wh_per_km": -r.energy_wh("wheel_negative") / dist_km,
     }
     # consumption per phase from the chemical power trace
-    t = tr["time_s"][:-1]
-    p_chem = tr["battery_power_w"][:-1] + tr["battery_loss_w"][:-1]
+    t = tr.steps("time_s")
+    p_chem = tr.steps("battery_power_w") + tr.steps("battery_loss_w")
     x = tr["distance_m"]
     for phase, (a, b) in WLTC_PHASES_S.items():
         m = (t >= a) & (t < b)

@@ -34,6 +34,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from bevtarget import units
+from bevtarget.components.battery import pack_mass_kg as _pack_mass_kg
 from bevtarget.errors import InputError
 from bevtarget.vehicle.load import with_overrides
 from bevtarget.vehicle.schema import Vehicle
@@ -60,6 +62,9 @@ class Parameter:
         The fields are integers (cells): the new value is rounded.
     couples_mass : bool
         With ``coupled=True`` the change of pack mass is added to the curb mass.
+    total : bool
+        The parameter's value is the sum of its fields, not the first one (``aux_load_w`` =
+        12 V + HV loads, the database column of that name); all are scaled together.
     aliases : tuple of str
         Other names accepted on input (short forms used in the thesis).
     description : str
@@ -75,13 +80,14 @@ class Parameter:
     range_pct: tuple[float, float]
     integer: bool = False
     couples_mass: bool = False
+    total: bool = False
     aliases: tuple[str, ...] = ()
     description: str = ""
     source: str = ""
 
     @property
     def unit(self) -> str:
-        return self.label[self.label.rfind("[") + 1 : -1] if "[" in self.label else ""
+        return units.unit_of_label(self.label)
 
 
 _ISSUE = "bevtarget issue 'sensitivity' (defaults of the univariate analysis)"
@@ -90,44 +96,47 @@ _EST = "engineering estimate: range of a design iteration, keeps every value ins
 PARAMETERS: dict[str, Parameter] = {
     p.name: p
     for p in (
-        Parameter("frontal_area_m2", "Frontal area S [m²]", ("body.frontal_area_m2",), (-5, -3, -2, 2, 3, 5), (-5, 5),
+        Parameter("frontal_area_m2", units.label("frontal_area_m2"), ("body.frontal_area_m2",), (-5, -3, -2, 2, 3, 5), (-5, 5),
                   aliases=("s", "area", "frontal_area", "front_surface"), source=_ISSUE),
-        Parameter("drag_coefficient", "Drag coefficient Cx [-]", ("body.drag_coefficient",), (-5, -3, -2, 2, 3, 5),
+        Parameter("drag_coefficient", units.label("drag_coefficient"), ("body.drag_coefficient",), (-5, -3, -2, 2, 3, 5),
                   (-5, 5), aliases=("cx", "cd"), source=_ISSUE),
-        Parameter("curb_mass_kg", "Curb mass [kg]", ("body.curb_mass_kg",), (-5, -3, -2, 2, 3, 5), (-5, 5),
+        Parameter("curb_mass_kg", units.label("curb_mass_kg"), ("body.curb_mass_kg",), (-5, -3, -2, 2, 3, 5), (-5, 5),
                   aliases=("mass", "vehicle_mass", "curb_mass"), source=_ISSUE),
-        Parameter("rolling_resistance_kg_per_t", "Tire rolling resistance [kg/t]",
+        Parameter("rolling_resistance_kg_per_t", units.label("rolling_resistance_kg_per_t"),
                   ("front.tire.rolling_resistance_kg_per_t", "rear.tire.rolling_resistance_kg_per_t"),
                   (-10, -7, -3, 3, 7, 10), (-10, 10), aliases=("rolling", "rolling_resistance", "rr", "f0"),
                   source=_ISSUE),
-        Parameter("front_torque_share", "Torque distribution (front share) [-]", ("control.front_torque_share",),
+        Parameter("front_torque_share", units.label("front_torque_share"), ("control.front_torque_share",),
                   (-10, -7, -3, 3, 7, 10), (-10, 10), aliases=("torque_distribution", "torque_split", "split"),
                   description="share of the wheel-force demand sent to the front axle (fixed split, AWD only)",
                   source=_ISSUE),
-        Parameter("gear_ratio_front", "Front gear ratio [-]", ("front.drive.transmission.ratio",),
+        Parameter("gear_ratio_front", units.label("gear_ratio_front"), ("front.drive.transmission.ratio",),
                   (-5, -2.5, 2.5, 5, 7.5, 10), (-5, 10), aliases=("gear_front", "front_gear"), source=_ISSUE),
-        Parameter("gear_ratio_rear", "Rear gear ratio [-]", ("rear.drive.transmission.ratio",),
+        Parameter("gear_ratio_rear", units.label("gear_ratio_rear"), ("rear.drive.transmission.ratio",),
                   (-5, -2.5, 2.5, 5, 7.5, 10), (-5, 10), aliases=("gear_rear", "rear_gear"), source=_ISSUE),
-        Parameter("cells_series", "Cells in series [-]", ("battery.pack.cells_series",), (-2, -1, 1, 2), (-2, 2),
+        Parameter("cells_series", units.label("cells_series"), ("battery.pack.cells_series",), (-2, -1, 1, 2), (-2, 2),
                   integer=True, couples_mass=True, aliases=("series", "n_series"),
                   description="more cells in series: higher voltage and energy, heavier pack", source=_ISSUE),
-        Parameter("cells_parallel", "Cells in parallel [-]", ("battery.pack.cells_parallel",),
+        Parameter("cells_parallel", units.label("cells_parallel"), ("battery.pack.cells_parallel",),
                   (-15, -10, -5, 5, 10, 15), (-15, 15), integer=True, couples_mass=True,
                   aliases=("parallel", "n_parallel"),
                   description="more cells in parallel: more capacity and current, heavier pack", source=_ISSUE),
-        Parameter("friction_coefficient", "Tire friction coefficient μ [-]",
+        Parameter("friction_coefficient", units.label("friction_coefficient"),
                   ("front.tire.friction_coefficient", "rear.tire.friction_coefficient"), (-5, -3, -2, 2, 3, 5),
                   (-5, 5), aliases=("mu", "friction", "tire_friction"), source=_EST),
-        Parameter("inverter_efficiency", "Inverter peak efficiency [-]",
+        Parameter("inverter_efficiency", units.label("inverter_efficiency"),
                   ("front.drive.inverter.peak_efficiency", "rear.drive.inverter.peak_efficiency"),
                   (-1.5, -1, -0.5, 0.5, 1, 1.5), (-1.5, 1.5), aliases=("inverter", "eta_inverter"),
                   description="rated-point efficiency the loss map is generated from (an explicit efficiency_map "
                               "is scaled instead, capped at 0.998)", source=_EST),
-        Parameter("cell_capacity_ah", "Cell capacity [A·h]", ("battery.cell.capacity_ah",), (-5, -3, -2, 2, 3, 5),
+        Parameter("cell_capacity_ah", units.label("cell_capacity_ah"), ("battery.cell.capacity_ah",), (-5, -3, -2, 2, 3, 5),
                   (-5, 5), aliases=("capacity", "battery_capacity"),
                   description="cell capacity at equal cell mass (denser cell); pack energy follows", source=_EST),
-        Parameter("aux_load_w", "Auxiliary load (12 V) [W]", ("auxiliaries.lv_load_w",), (-30, -20, -10, 10, 20, 30),
-                  (-30, 30), aliases=("aux", "auxiliary", "auxiliary_load", "aux_consumption"), source=_EST),
+        Parameter("aux_load_w", units.label("aux_load_w"), ("auxiliaries.lv_load_w", "auxiliaries.hv_load_w"),
+                  (-30, -20, -10, 10, 20, 30), (-30, 30), total=True,
+                  aliases=("aux", "auxiliary", "auxiliary_load", "aux_consumption"),
+                  description="12 V and HV auxiliary loads scaled together (aux_load_w = lv + hv, as the "
+                              "database column and the targets)", source=_EST),
     )
 }
 
@@ -194,17 +203,19 @@ def not_applicable(p: Parameter, vehicle: Vehicle) -> str | None:
         if vehicle.control.torque_split != "fixed":
             return (f"{p.name} does not apply to '{vehicle.name}': control.torque_split is "
                     f"'{vehicle.control.torque_split}', the share is only used by the 'fixed' split")
-    base = get_field(vehicle, fields[0])
-    if float(base) == 0.0:
-        return f"{p.name} does not apply to '{vehicle.name}': {fields[0]} is 0, a relative change has no effect"
+    if all(float(get_field(vehicle, f)) == 0.0 for f in (fields if p.total else fields[:1])):
+        return (f"{p.name} does not apply to '{vehicle.name}': {' + '.join(fields) if p.total else fields[0]} "
+                "is 0, a relative change has no effect")
     return None
 
 
 def base_value(p: Parameter, vehicle: Vehicle) -> float:
-    """The parameter's value on ``vehicle`` (its first present field) in the label's unit."""
+    """The parameter's value on ``vehicle`` (its first present field, or their sum for a ``total``)."""
     fields = present_fields(p, vehicle)
     if not fields:
         raise InputError([not_applicable(p, vehicle) or p.name])
+    if p.total:
+        return float(sum(float(get_field(vehicle, f)) for f in fields))
     return float(get_field(vehicle, fields[0]))
 
 
@@ -234,7 +245,7 @@ def pack_mass_kg(vehicle: Vehicle, cells_series: int | None = None, cells_parall
     pk, cell = vehicle.battery.pack, vehicle.battery.cell
     ns = pk.cells_series if cells_series is None else cells_series
     n_p = pk.cells_parallel if cells_parallel is None else cells_parallel
-    return ns * n_p * cell.mass_kg * (1.0 + pk.overhead_mass_fraction)
+    return _pack_mass_kg(ns * n_p, cell.mass_kg, pk.overhead_mass_fraction)
 
 
 def apply_changes(vehicle: Vehicle, changes: Mapping[str, float], *, coupled: bool = True) -> AppliedChange:
@@ -298,7 +309,10 @@ def apply_changes(vehicle: Vehicle, changes: Mapping[str, float], *, coupled: bo
             else:
                 overrides[f] = float(b) * (1.0 + rel)
         first_new = float(overrides[fields[0]])
-        applied[p.name] = first_new / first_base - 1.0
+        if p.total:
+            applied[p.name] = sum(float(overrides[f]) for f in fields) / base_value(p, vehicle) - 1.0
+        else:
+            applied[p.name] = first_new / first_base - 1.0
         if p.integer and abs(applied[p.name] - rel) > 1e-12:
             notes.append(f"{p.name}: {rel * 100:+.2f} % requested, {applied[p.name] * 100:+.2f} % applied "
                          f"({int(first_base)} -> {int(first_new)}, whole cells)")

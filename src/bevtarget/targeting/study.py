@@ -13,7 +13,8 @@ The workflow functions here are UI-agnostic (the CLI and the web app call them):
 * :func:`research` — targets -> matching architectures (thesis §3.1);
 * :func:`prioritize` — priorities -> clusters, scores, shortlist (§3.2);
 * :func:`choose_architecture` — a code (or shortlist rank) -> the vehicle folder (§3.3);
-* :func:`bevtarget.targeting.validate.validate_study` — simulate the (edited) vehicle (§3.6).
+* :func:`bevtarget.targeting.validate.validate_study` — simulate the (edited) vehicle (§3.6);
+* :func:`replay_study` — recompute a saved study's stages on the current database.
 
 Study names are sanitized (:func:`safe_study_name`): letters, digits, ``-``, ``_`` and
 ``.`` (spaces become ``_``, accents are dropped); a name with a path separator, ``..``,
@@ -24,13 +25,12 @@ outside its studies folder. An existing study is replaced only with ``force=True
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import shutil
 import tempfile
 import unicodedata
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -39,7 +39,9 @@ from typing import Any
 import pandas as pd
 
 import bevtarget
+from bevtarget import safe_files
 from bevtarget.errors import InputError
+from bevtarget.io.jsonsafe import json_safe
 from bevtarget.targeting.priorities import DIMENSIONS, Priorities, PriorityResult, apply_priorities
 from bevtarget.targeting.targets import (
     CODE_FIELDS,
@@ -127,20 +129,6 @@ def _atomic_write(path: Path, write: Any) -> None:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
-
-
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, Path):
-        return str(o)
-    if hasattr(o, "item") and callable(o.item):
-        return _jsonable(o.item())
-    return o
 
 
 # --------------------------------------------------------------------------- the study
@@ -250,9 +238,11 @@ class Study:
     def _from_twin(cls, path: Path) -> Study:
         twin = path / TWIN
         try:
-            data = json.loads(twin.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
-            raise InputError([f"{twin}: cannot be read as a study file ({exc})"]) from None
+            data = safe_files.load_json(safe_files.read_text(twin, max_bytes=safe_files.MAX_JSON_BYTES,
+                                                             what="study file"), str(twin))
+        except InputError as exc:
+            raise InputError([f"{twin}: cannot be read as a study file ({p.removeprefix(str(twin)).lstrip(':, ')})"
+                              for p in exc.problems]) from None
         if not isinstance(data, dict) or data.get("format") != FORMAT_NAME:
             raise InputError([f"{twin}: not a bevtarget study file (format {data.get('format') if isinstance(data, dict) else None!r})"])
         if int(data.get("version", 0)) > FORMAT_VERSION:
@@ -269,7 +259,7 @@ class Study:
             raise InputError([f"{twin}: missing entry {exc}"]) from None
 
     def to_json_dict(self) -> dict[str, Any]:
-        return _jsonable({
+        return json_safe({
             "format": FORMAT_NAME, "version": FORMAT_VERSION, "name": self.name,
             "bevtarget_version": bevtarget.__version__, "model_version": bevtarget.MODEL_VERSION,
             "created_utc": self.created_utc, "updated_utc": self.updated_utc,
@@ -296,7 +286,7 @@ class Study:
         key = str(name).strip()
         if not key or len(key) > 31 or key.lower() in fixed or any(c in key for c in "[]:*?/\\"):
             raise InputError([f"result name {name!r}: 1-31 characters, none of []:*?/\\, not one of {sorted(fixed)}"])
-        recs = _records(rows) if isinstance(rows, pd.DataFrame) else [_jsonable(dict(r)) for r in rows]
+        recs = _records(rows) if isinstance(rows, pd.DataFrame) else [json_safe(dict(r)) for r in rows]
         cols = list(dict.fromkeys(k for r in recs for k in r))
         self.results[key] = {"time": _now(), "summary": list(summary or []), "columns": cols, "rows": recs}
         self.add_log(key, (summary or [f"{len(recs)} rows recorded"])[0])
@@ -365,7 +355,7 @@ def research(study: Study, db: pd.DataFrame, targets: Targets | None = None,
 
 
 def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
-    return [_jsonable(r) for r in df.to_dict(orient="records")]
+    return [json_safe(r) for r in df.to_dict(orient="records")]
 
 
 def prioritize(study: Study, db: pd.DataFrame, priorities: Priorities, method: str = "equal",
@@ -459,3 +449,62 @@ def choose_architecture(study: Study, code: str | None = None, rank: int | None 
     study.add_log("choose", f"architecture {code} -> {dest}" + ("" if in_short else " (not on the shortlist)"))
     study.save()
     return dest
+
+
+@dataclass(frozen=True)
+class StudyReplay:
+    """A saved study's stages recomputed with the same workflow calls (``replay_study``).
+
+    ``research`` is None when the study has no research stage yet; ``priorities``,
+    ``method`` and ``priority_result`` when it has no priorities stage; ``code`` and
+    ``vehicle`` when no architecture was chosen (or its vehicle folder is gone).
+    """
+
+    study: Study
+    research: ResearchResult | None = None
+    priorities: Priorities | None = None
+    method: str = "equal"
+    priority_result: PriorityResult | None = None
+    code: str | None = None
+    vehicle: Any = None
+
+
+def replay_study(study: Study, db: pd.DataFrame | Callable[[], pd.DataFrame],
+                 db_path: str | Path | None = None) -> StudyReplay:
+    """Replay the stages a saved study went through on the current database.
+
+    The research (the study's targets against ``db``), the priorities (the saved
+    priorities and method, through :func:`prioritize`, which records them again), and the
+    chosen vehicle (read back from the study's vehicle folder, the engineer's edits
+    included).
+
+    Parameters
+    ----------
+    study : Study
+        An opened study (``Study.open``).
+    db : DataFrame or callable
+        The architectures table, or a function returning it (called only when the study
+        has a research stage, so a study without one needs no database).
+    db_path : str or Path, optional
+        The database file, recorded with the priorities.
+
+    Returns
+    -------
+    StudyReplay
+    """
+    from bevtarget.io.vehicle_folder import load_vehicle_folder
+
+    research_result = pri = pr = None
+    method = "equal"
+    if study.research is not None:
+        frame = db() if callable(db) else db
+        research_result = find_architectures(frame, study.targets)
+        if study.priorities is not None:
+            pri = Priorities(**study.priorities["priorities"])
+            method = str(study.priorities.get("method", "equal"))
+            pr = prioritize(study, frame, pri, method=method, db_path=db_path)
+    code = vehicle = None
+    if study.choice and study.vehicle_folder is not None and study.vehicle_folder.is_dir():
+        vehicle = load_vehicle_folder(study.vehicle_folder)
+        code = str(study.choice["code"])
+    return StudyReplay(study, research_result, pri, method, pr, code, vehicle)

@@ -19,9 +19,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bevtarget.architecture import architecture_parameters
+from bevtarget.errors import InputError
+from bevtarget.loader import load_vehicle
 from bevtarget.procedures.status import Status, run_status
 from bevtarget.targeting.targets import Targets
-from bevtarget.vehicle.load import load_vehicle
 from bevtarget.vehicle.schema import Vehicle
 
 #: the runs plotted (procedure, trace name, title)
@@ -90,34 +92,12 @@ class ValidationResult:
                 "out_dir": None if self.out_dir is None else str(self.out_dir)}
 
 
-def vehicle_values(vehicle: Vehicle) -> dict[str, float]:
-    """The architecture-parameter keys of a vehicle (SI, same names as the database columns)."""
-    from bevtarget.components.tire import rolling_radius_m
+def vehicle_values(vehicle: Vehicle) -> dict[str, float | int | None]:
+    """The architecture-parameter keys of a vehicle (SI, same names and definitions as the database
+    columns: ``bevtarget.architecture.vehicle_parameters``; None where an axle has no drive)."""
+    from bevtarget.architecture import vehicle_parameters
 
-    out: dict[str, float] = {
-        "curb_mass_kg": vehicle.body.curb_mass_kg,
-        "frontal_area_m2": vehicle.body.frontal_area_m2,
-        "drag_coefficient": vehicle.body.drag_coefficient,
-        "rolling_radius_front_m": rolling_radius_m(vehicle.front.tire),
-        "rolling_radius_rear_m": rolling_radius_m(vehicle.rear.tire),
-        "rolling_resistance_kg_per_t": 0.5 * (vehicle.front.tire.rolling_resistance_kg_per_t
-                                              + vehicle.rear.tire.rolling_resistance_kg_per_t),
-        "friction_coefficient": 0.5 * (vehicle.front.tire.friction_coefficient + vehicle.rear.tire.friction_coefficient),
-        "aux_load_w": vehicle.auxiliaries.lv_load_w + vehicle.auxiliaries.hv_load_w,
-        "cells_series": float(vehicle.battery.pack.cells_series),
-        "cells_parallel": float(vehicle.battery.pack.cells_parallel),
-        "front_torque_share": vehicle.control.front_torque_share,
-    }
-    total = 0.0
-    for side, ax in (("front", vehicle.front), ("rear", vehicle.rear)):
-        d = ax.drive
-        if d is not None:
-            out[f"gear_ratio_{side}"] = d.transmission.ratio
-            out[f"peak_torque_{side}_nm"] = d.motor_count * d.motor.peak_torque_nm
-            out[f"peak_power_{side}_w"] = d.motor_count * d.motor.peak_power_w
-            total += d.motor_count * d.motor.peak_power_w
-    out["peak_power_total_w"] = total
-    return out
+    return vehicle_parameters(vehicle)
 
 
 def check_targets(targets: Targets, values: dict[str, float | None],
@@ -209,7 +189,6 @@ def validate_study(study: Any, vehicle: Vehicle | str | Path | None = None,
     out_dir : path, optional
         Default ``<study>/validation``.
     """
-    from bevtarget.errors import InputError
     from bevtarget.targeting.study import _now
 
     if vehicle is None:
@@ -220,13 +199,13 @@ def validate_study(study: Any, vehicle: Vehicle | str | Path | None = None,
     extra: dict[str, float] = {}
     notes: dict[str, str] = {}
     if study.choice and "cost_usd" in study.targets.keys:
+        code = study.choice["code"]
         try:
-            from bevtarget.architecture import architecture_parameters
-
-            extra["cost_usd"] = float(architecture_parameters(study.choice["code"])["cost_usd"])
-            notes["cost_usd"] = f"catalog cost of architecture {study.choice['code']} (edits are not costed)"
-        except (ImportError, KeyError, InputError):
-            pass
+            extra["cost_usd"] = float(architecture_parameters(code)["cost_usd"])
+        except InputError as exc:  # e.g. the catalog changed since the choice: say so, never drop the target
+            raise InputError([f"study '{study.name}': the cost target needs the catalog cost of architecture {code}: "
+                              + p for p in exc.problems]) from None
+        notes["cost_usd"] = f"catalog cost of architecture {code} (edits are not costed)"
     res = validate_vehicle(vehicle, study.targets, out_dir or study.validation_dir, extra, notes,
                            on_progress=on_progress)
     rec = res.to_json_dict()
