@@ -656,7 +656,7 @@ def generated_maps() -> dict[str, dict[str, Any]]:
     global _GEN_MAPS
     if _GEN_MAPS is None:
         from bevtarget.components import maps as gen
-        from bevtarget.vehicle.load import load_vehicle
+        from bevtarget.loader import load_vehicle
 
         v = load_vehicle("sedan")
         d = v.front.drive
@@ -1067,7 +1067,7 @@ def template_folder() -> Path:
     global _TEMPLATE
     if _TEMPLATE is None or not _TEMPLATE.is_dir():
         from bevtarget.io.vehicle_folder import write_vehicle_folder
-        from bevtarget.vehicle.load import load_vehicle
+        from bevtarget.loader import load_vehicle
 
         root = Path(tempfile.mkdtemp(prefix="bevtarget-fuzz-template-"))
         _TEMPLATE = write_vehicle_folder(load_vehicle("sedan"), root / "folder")
@@ -1408,7 +1408,7 @@ def execute(case: Case, work: Path, timeout_s: float = 30.0) -> dict[str, Any]:
     op = case.op["op"]
     try:
         if op == "vehicle":
-            from bevtarget.vehicle.load import load_vehicle
+            from bevtarget.loader import load_vehicle
 
             v = load_vehicle(str(root / case.op["ref"]))
             outcome, detail = _classify_accept(case.expect, *_status_outcome(v, bool(case.op.get("full"))))
@@ -1534,7 +1534,7 @@ def worker_main(mem_limit_mb: int, as_limit_mb: int) -> None:
     sys.stdout = sys.stderr  # nothing a case prints may corrupt the protocol
     # warm up: imports, numba cache, the template folder
     from bevtarget.procedures.status import run_status
-    from bevtarget.vehicle.load import load_vehicle
+    from bevtarget.loader import load_vehicle
 
     run_status(load_vehicle("sedan"), ["wltc", "acceleration"])
     template_folder()

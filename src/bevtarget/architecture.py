@@ -196,7 +196,7 @@ def parse_code(code: str, catalog: Catalog | None = None) -> Architecture:
     raw = str(code)
     s = raw.strip().replace(" ", "").replace("-", "").replace("_", "")
     where = f"architecture code '{raw}'"
-    bad = [f"{where}: position {i} is '{ch}', not a digit" for i, ch in enumerate(s, start=1) if not ch.isdigit()]
+    bad = [f"{where}: position {i} is '{ch}', not a digit" for i, ch in enumerate(s, start=1) if ch not in "0123456789"]  # ASCII only: isdigit takes '²'
     if bad:
         raise InputError(bad)
     if s in CODE_ALIASES:
@@ -222,7 +222,7 @@ def format_code(arch: Architecture) -> str:
 
 def looks_like_code(ref: str) -> bool:
     s = str(ref).strip()
-    return s.isdigit() and 8 <= len(s) <= 16
+    return s.isascii() and s.isdigit() and 8 <= len(s) <= 16
 
 
 # ------------------------------------------------------------------ the space
