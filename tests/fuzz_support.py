@@ -1533,8 +1533,8 @@ def worker_main(mem_limit_mb: int, as_limit_mb: int) -> None:
     out = sys.stdout
     sys.stdout = sys.stderr  # nothing a case prints may corrupt the protocol
     # warm up: imports, numba cache, the template folder
-    from bevtarget.procedures.status import run_status
     from bevtarget.loader import load_vehicle
+    from bevtarget.procedures.status import run_status
 
     run_status(load_vehicle("sedan"), ["wltc", "acceleration"])
     template_folder()
