@@ -237,6 +237,8 @@ ISSUE_CASES = [
              "  frontal_area_m2: 2.44\n  cg_height_m: 0.5\n  wheelbase_m: 3.1\n  front_weight_fraction: 0.5\n"),
     fz.Case("arch_code", "superscript digit", "invalid", {"op": "arch_code", "code": "522221101102²"}),
     fz.Case("target", "inverse target of '.'", "invalid", {"op": "target", "parser": "inverse", "text": "wltc_range_km>=."}),
+    fz.Case("target", "target min above max", "invalid",
+            {"op": "target", "parser": "inverse", "text": "t_0_100kmh_s=500:0"}),
     fz.Case("target", "inverse target of 1e400", "invalid",
             {"op": "target", "parser": "inverse", "text": "wltc_range_km>=1e400"}),
 ]

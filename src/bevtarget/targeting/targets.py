@@ -595,6 +595,8 @@ def _split_target(text: str) -> tuple[str, float | None, float | None]:
         lo, hi = _bound(lo_s, where, "min"), _bound(hi_s, where, "max")
         if lo is None and hi is None:
             raise InputError([f"{where}: give a min, a max or both (key=min:max)"])
+        if lo is not None and hi is not None and lo > hi:
+            raise InputError([f"{where}: min {_num(lo)} is above max {_num(hi)}; no value can meet it (swap them?)"])
         return key, lo, hi
     if not rest:
         raise _syntax_error(text)
