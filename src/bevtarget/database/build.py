@@ -7,7 +7,8 @@ the parent writes their rows in batches (every ``batch_rows`` rows or ``batch_s`
 each batch one transaction with ``INSERT OR REPLACE``:
 
 * a ``kill -9`` loses at most the batch in flight, never duplicates a row;
-* Ctrl-C stops the workers, writes what has arrived, and exits;
+* Ctrl-C or SIGTERM stops the workers (and waits for them: none is left running), writes
+  what has arrived, marks the build 'interrupted' and exits;
 * running the build again skips every code already stored as 'ok' or 'failed', provided
   the file was made with the same catalog (content hash), model version and settings;
   otherwise it refuses (``force=True`` rebuilds from scratch).
@@ -41,7 +42,8 @@ from bevtarget.database.job import default_settings, simulate_architecture
 from bevtarget.database.query import has_rows
 from bevtarget.errors import InputError
 from bevtarget.io.jsonsafe import json_safe
-from bevtarget.parallel import default_workers, map_unordered
+from bevtarget.parallel import check_scheduler, default_workers, map_unordered
+from bevtarget.procedures.gate import GATE_VERSION
 from bevtarget.procedures.status import DEFAULT_TESTS, FIGURE_LABELS, PROCEDURES, figure_keys
 
 ProgressCallback = Callable[[int, int], None]
@@ -117,7 +119,9 @@ def build_settings(rules: Any = None, settings: dict[str, Any] | None = None,
     bad = [n for n in names if n not in PROCEDURES]
     if bad:
         raise InputError(f"tests: unknown procedure(s) {', '.join(bad)}; available: {', '.join(PROCEDURES)}")
-    return {"procedures": procs, "tests": names, "space": _rules_json(rules)}
+    # the result gate decides which figures are NULL (with a reason in the 'reasons' column): a file
+    # built before it, or with another version of it, is refused for resume like other settings
+    return {"procedures": procs, "tests": names, "space": _rules_json(rules), "result_gate": GATE_VERSION}
 
 
 def _canonical(obj: Any) -> str:
@@ -213,28 +217,76 @@ class _Progress:
 
 @contextmanager
 def _interruptible(local_pool: bool) -> Iterator[None]:
-    """On Ctrl-C, stop this build's worker processes at once, then raise KeyboardInterrupt.
+    """On Ctrl-C or SIGTERM, stop this build's worker processes at once, then raise KeyboardInterrupt.
 
     ``ProcessPoolExecutor`` would otherwise wait for every queued job before the
     interrupt reaches the build. Only the children started during the build are
-    stopped, by their process id, and only in the main thread (signal handlers live there).
+    stopped, by their process id (SIGTERM, then SIGKILL after 2 s), and waited for, so
+    none is left behind; only in the main thread (signal handlers live there). A worker
+    forked while the handler is installed inherits it: there it restores the default
+    action and dies of the signal.
     """
-    if not local_pool or threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
     before = {p.pid for p in multiprocessing.active_children()}
+    parent = os.getpid()
+
+    def stop_children() -> None:
+        mine = [p for p in multiprocessing.active_children() if p.pid not in before]
+        for p in mine:
+            p.terminate()
+        deadline = time.monotonic() + 2.0
+        for p in mine:
+            p.join(max(deadline - time.monotonic(), 0.0))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
 
     def handler(signum: int, frame: Any) -> None:
-        for p in multiprocessing.active_children():
-            if p.pid not in before:
-                p.terminate()
-        raise KeyboardInterrupt
+        if os.getpid() != parent:  # a forked worker
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        if local_pool:
+            stop_children()
+        exc = KeyboardInterrupt()
+        exc.signum = signum  # type: ignore[attr-defined]  # the CLI exits 128 + signum
+        raise exc
 
-    old = signal.signal(signal.SIGINT, handler)
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, old)
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold Ctrl-C / SIGTERM while a batch is written, then raise them as KeyboardInterrupt.
+
+    An exception raised by a signal handler inside a DuckDB query comes out as
+    ``RuntimeError: Query interrupted`` (and may leave the connection unusable); deferring
+    it keeps every batch a whole transaction and the interrupt an interrupt.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list[int] = []
+    old = {s: signal.signal(s, lambda signum, frame: got.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    if got:
+        handler = old[got[0]]
+        if callable(handler):
+            handler(got[0], None)  # the build's handler: stops the workers and raises
+        exc = KeyboardInterrupt()
+        exc.signum = got[0]  # type: ignore[attr-defined]
+        raise exc
 
 
 def _space(rules: Any) -> list[str]:
@@ -313,6 +365,8 @@ def build_database(path: str | Path | None = None, rules: Any = None, workers: i
     from bevtarget.paths import default_db_path
 
     t_start = time.perf_counter()
+    if scheduler:
+        scheduler = check_scheduler(scheduler)  # before anything is created
     path = Path(path) if path is not None else default_db_path()
     path.parent.mkdir(parents=True, exist_ok=True)
     catalog = load_catalog()
@@ -442,7 +496,8 @@ def _build(path: Path, catalog: Any, space: list[str], index: dict[str, int], ta
         })
         if fresh:
             meta["created_at"] = started
-        store.write_rows(con, [], meta)
+        with _signals_deferred():
+            store.write_rows(con, [], meta)
         return _run(con, path, pending, targets, index, space, skipped, expected, cfg, nworkers, scheduler,
                     progress, on_progress, batch_rows, batch_s, chunk_size, catalog, t_start)
     finally:
@@ -479,15 +534,16 @@ def _run(con: Any, path: Path, pending: list[str], targets: list[str], index: di
             meta["build"] = {"workers": nworkers, "scheduler": scheduler, "requested": len(targets),
                              "computed": computed, "skipped": skipped, "state": final_state,
                              "build_s": round(time.perf_counter() - t_start, 3)}
-        if batch or final_state is not None:
-            store.write_rows(con, batch, meta)
-        if final_state is not None:  # after the rows: they may have added columns
-            store.write_rows(con, [], {"columns": _column_groups(con, figure_keys, param_keys)})
-        state["done"] = skipped + computed
-        state["updated_at"] = meta["updated_at"]
-        store.atomic_write_json(pfile, state)
-        batch = []
-        last_flush = time.monotonic()
+        with _signals_deferred():
+            if batch or final_state is not None:
+                store.write_rows(con, batch, meta)
+            if final_state is not None:  # after the rows: they may have added columns
+                store.write_rows(con, [], {"columns": _column_groups(con, figure_keys, param_keys)})
+            state["done"] = skipped + computed
+            state["updated_at"] = meta["updated_at"]
+            store.atomic_write_json(pfile, state)
+            batch = []
+            last_flush = time.monotonic()
 
     results = map_unordered(job, pending, workers=nworkers, scheduler=scheduler, chunk_size=chunk_size)
     try:
