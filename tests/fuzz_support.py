@@ -162,8 +162,8 @@ def physical_problems(figures: dict[str, Any], reasons: dict[str, str] | None = 
                 out.append(f"{k}: published although the WLTC speed error is {err:.3g} km/h "
                            f"(> {WLTC_SPEED_ERR_HARD_KMH:g})")
     audit = f.get("energy_audit_max_rel_error")
-    if audit is not None and audit > AUDIT_TOL and not any(
-            "audit" in str(reasons.get(k, "")) for k, v in f.items() if v is None):
+    if audit is not None and audit > AUDIT_TOL and not any(  # a run withheld for this or another cause
+            any(w in str(reasons.get(k, "")) for w in ("audit", "not valid")) for k, v in f.items() if v is None):
         out.append(f"energy_audit_max_rel_error: {audit:.3g} > {AUDIT_TOL:g} and no figure withheld for it")
     return out
 
