@@ -9,7 +9,7 @@ import sys
 
 import typer
 
-from bevtarget.cli import analysis_cmd, app_cmd, catalog_cmd, db_cmd, status_cmd, study_cmd
+from bevtarget.cli import analysis_cmd, app_cmd, catalog_cmd, db_cmd, specs_cmd, status_cmd, study_cmd
 from bevtarget.cli.common import EXIT_USER_ERROR, Interrupted, err_console, interrupt_exit, os_error_line
 
 app = typer.Typer(
@@ -28,7 +28,7 @@ def _root() -> None:
     """bevtarget: run `bevtarget COMMAND --help` for each command."""
 
 
-for _module in (status_cmd, catalog_cmd, db_cmd, study_cmd, analysis_cmd, app_cmd):
+for _module in (status_cmd, catalog_cmd, db_cmd, study_cmd, analysis_cmd, app_cmd, specs_cmd):
     _module.register(app)
 
 

@@ -205,6 +205,8 @@ def run_status(vehicle: VehicleLike, tests: list[str] | None = None,
     InputError
         An unknown vehicle reference or test name (with the closest valid name).
 
+    Notes
+    -----
     Every Result passes the result gate (``procedures.gate.gate``) before its figures are
     merged, and the merged figures once more: a figure of a run that is not valid, or outside
     its physical range, is None with a reason starting "not valid: " (``Status.invalid_reasons``).
