@@ -47,14 +47,15 @@ def _charge(cv: CompiledVehicle, dc: int, s: Settings, p=None) -> K.ChargeRun:
 _AC_EFF_CACHE: dict[tuple[bytes, int], float] = {}
 
 
-def ac_charge_efficiency(cv: CompiledVehicle) -> float:
-    """Chemical energy stored / grid energy over an AC 5-85 % charge (cached per parameter vector)."""
+def ac_charge_efficiency(cv: CompiledVehicle) -> float | None:
+    """Chemical energy stored / grid energy over an AC 5-85 % charge (cached per parameter vector);
+    None when the charge stores nothing (the auxiliaries take the whole charger power)."""
     key = (cv.p.tobytes(), id(cv.maps))
     if key not in _AC_EFF_CACHE:
         if len(_AC_EFF_CACHE) > 256:
             _AC_EFF_CACHE.clear()
         c = _charge(cv, 0, Settings())
-        _AC_EFF_CACHE[key] = c.chemical_j / c.grid_j
+        _AC_EFF_CACHE[key] = c.chemical_j / c.grid_j if c.grid_j > 0 and c.chemical_j > 0 else None
     return _AC_EFF_CACHE[key]
 
 

@@ -240,7 +240,7 @@ class Depletion:
             return (f"not valid: the car does not follow the {what} of the range test (largest speed error "
                     f"{err:.1f} km/h > {tolerance_kmh:g} km/h tolerance)")
         if not self.segments[-1].broke_off:
-            return "the range test did not reach the break-off (the battery was not emptied in the last segment)"
+            return "not valid: the range test did not reach the break-off (the battery was not emptied in the last segment)"
         return None
 
     def audits(self, prefix: str) -> dict[str, EnergyAudit]:

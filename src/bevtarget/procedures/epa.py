@@ -108,7 +108,7 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
         "epa_city_range_km": r_city,
         "epa_highway_range_km": r_hwy,
     }
-    reasons = {} if full else dict.fromkeys(keys[:2], "the recharge after the MCT stopped before full")
+    reasons = {} if full else dict.fromkeys(keys[:2], "not reached: the recharge after the MCT stopped before full (the charger cannot fill the battery)")
     info.update({"usable_energy_kwh": ube / 1000.0, "k1": k1, "recharge_grid_energy_kwh": e_ac / 1000.0,
                  "unadjusted_city_range_km": r_city / ADJUSTMENT_FACTOR,
                  "unadjusted_highway_range_km": r_hwy / ADJUSTMENT_FACTOR})

@@ -19,6 +19,7 @@ import numpy as np
 from bevtarget.data.cycles import WLTC_PHASES_S, wltc_class3b
 from bevtarget.procedures.base import Result, VehicleLike, as_compiled, procedure_doc
 from bevtarget.procedures.charging import ac_charge_efficiency
+from bevtarget.procedures.gate import INVALID_PREFIX
 from bevtarget.sim.run import run_cycle
 
 
@@ -54,15 +55,17 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     tr = r.trace
     dist_km = r.distance_m / 1000.0
     e_chem = r.energy_wh("battery_chemical")
-    cons = e_chem / dist_km
     eta_ac = ac_charge_efficiency(cv)
+    if dist_km < 1e-3:  # the car does not move (no drive power at all): no per-km figure exists
+        return _not_moving(r, eta_ac)
+    cons = e_chem / dist_km
     wheel_pos = r.energy_wh("wheel_positive")
     inv_pos = r.energy_wh("inverter_in_positive")
     tqf, tqr = r.energy_wh("torque_time_front"), r.energy_wh("torque_time_rear")
     speed_err = np.abs(tr.steps("speed_mps") - tr.steps("speed_ref_mps")).max() * 3.6
     figures = {
         "wltc_consumption_battery_wh_per_km": cons,
-        "wltc_consumption_grid_wh_per_km": cons / eta_ac,
+        "wltc_consumption_grid_wh_per_km": cons / eta_ac if eta_ac else None,
         "wltc_range_km": cv.usable_energy_wh / cons,
         "wltc_powertrain_efficiency": wheel_pos / inv_pos if inv_pos > 0 else None,
         "wltc_front_torque_share": tqf / (tqf + tqr) if tqf + tqr > 0 else None,
@@ -70,6 +73,10 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
         "wltc_distance_km": dist_km,
         "wltc_regen_recovered_wh_per_km": -r.energy_wh("wheel_negative") / dist_km,
     }
+    reasons: dict[str, str] = {}
+    if not eta_ac:
+        reasons["wltc_consumption_grid_wh_per_km"] = ("not reached: the AC charge stores no energy (the auxiliaries "
+                                                      "take the whole charger power)")
     # consumption per phase from the chemical power trace
     t = tr.steps("time_s")
     p_chem = tr.steps("battery_power_w") + tr.steps("battery_loss_w")
@@ -77,6 +84,22 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     for phase, (a, b) in WLTC_PHASES_S.items():
         m = (t >= a) & (t < b)
         d = (np.interp(b, tr["time_s"], x) - np.interp(a, tr["time_s"], x)) / 1000.0
-        figures[f"wltc_{phase}_consumption_wh_per_km"] = float(p_chem[m].sum() * settings.dt_s / 3600.0 / d)
-    return Result("wltc", figures, traces={"wltc": tr}, audits={"wltc": r.audit()},
+        key = f"wltc_{phase}_consumption_wh_per_km"
+        figures[key] = float(p_chem[m].sum() * settings.dt_s / 3600.0 / d) if d > 1e-6 else None
+        if figures[key] is None:
+            reasons[key] = f"{INVALID_PREFIX}the car does not move in the {phase.replace('_', ' ')} phase"
+    return Result("wltc", figures, reasons, traces={"wltc": tr}, audits={"wltc": r.audit()},
+                  info={"clamped_lookups": r.clamped_lookups, "ac_charge_efficiency": eta_ac})
+
+
+def _not_moving(r, eta_ac: float | None) -> Result:
+    """The Result of a WLTC in which the car did not move: every per-km figure withheld."""
+    why = f"{INVALID_PREFIX}the car does not move in the WLTC (distance driven 0 km)"
+    keys = ["wltc_consumption_battery_wh_per_km", "wltc_consumption_grid_wh_per_km", "wltc_range_km",
+            "wltc_powertrain_efficiency", "wltc_front_torque_share", "wltc_regen_recovered_wh_per_km",
+            *(f"wltc_{phase}_consumption_wh_per_km" for phase in WLTC_PHASES_S)]
+    tr = r.trace
+    figures = {**dict.fromkeys(keys), "wltc_distance_km": r.distance_m / 1000.0,
+               "wltc_max_speed_error_kmh": float(np.abs(tr.steps("speed_mps") - tr.steps("speed_ref_mps")).max() * 3.6)}
+    return Result("wltc", figures, dict.fromkeys(keys, why), traces={"wltc": tr}, audits={"wltc": r.audit()},
                   info={"clamped_lookups": r.clamped_lookups, "ac_charge_efficiency": eta_ac})

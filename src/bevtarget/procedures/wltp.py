@@ -133,6 +133,6 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
         "wltp_consumption_grid_wh_per_km": e_ac / per_km if full else None,
         "wltp_usable_energy_kwh": ube / 1000.0,
     })
-    reasons = {} if full else {"wltp_consumption_grid_wh_per_km": "the recharge after the STP stopped before full"}
+    reasons = {} if full else {"wltp_consumption_grid_wh_per_km": "not reached: the recharge after the STP stopped before full (the charger cannot fill the battery)"}
     info.update({"k1": k1, "recharge_grid_energy_kwh": e_ac / 1000.0})
     return Result("wltp", figures, reasons, audits=audits, info=info)
