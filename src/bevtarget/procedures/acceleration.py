@@ -80,5 +80,10 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
         figures["quarter_mile_s"] = tq
         figures["quarter_mile_excl_rollout_s"] = tq - t_roll if t_roll is not None else None
         figures["quarter_mile_exit_speed_kmh"] = float(np.interp(tq, t, v) * 3.6)
-    figures["max_acceleration_mps2"] = float(tr.steps("accel_mps2").max())
+    a_max = float(tr.steps("accel_mps2").max())
+    if a_max > 0.0:
+        figures["max_acceleration_mps2"] = a_max
+    else:  # e.g. cells below their minimum temperature: the battery delivers no power
+        not_reached(figures, reasons, "max_acceleration_mps2",
+                    "not reached: the car does not move from standstill (no drive force at full demand)")
     return Result("acceleration", figures, reasons, traces={"wot": tr}, audits={"wot": r.audit()})
