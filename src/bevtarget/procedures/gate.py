@@ -180,8 +180,8 @@ def _run_problems(traces: Mapping[str, Any], audits: Mapping[str, Any]) -> dict[
         tr = traces.get(key)
         if tr is None:
             continue
-        t, v, ref = tr["time_s"][:-1], tr["speed_mps"][:-1], tr["speed_ref_mps"][:-1]
-        excused = insufficient_power_excused(t, v, ref, tr["limiter"][:-1]) if "limiter" in tr.channels else None
+        t, v, ref = tr.steps("time_s"), tr.steps("speed_mps"), tr.steps("speed_ref_mps")
+        excused = insufficient_power_excused(t, v, ref, tr.steps("limiter")) if "limiter" in tr.channels else None
         exc = band_excursion_kmh(t, v, ref, excused=excused)
         if exc > 0.0:
             err = float(np.nanmax(np.abs(v - ref)) * 3.6) if v.size else math.nan
