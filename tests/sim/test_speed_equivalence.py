@@ -9,13 +9,16 @@ went in; tests/test_golden.py holds every figure.)
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from bevtarget.data.cycles import constant_speed, wltc_class3b
+from bevtarget.data.cycles import Cycle, constant_speed, wltc_class3b
 from bevtarget.procedures import depletion, gate, wltp
 from bevtarget.procedures.base import as_compiled
 from bevtarget.sim import kernel as K
+from bevtarget.sim import layout as L
 from bevtarget.sim import memory
 from bevtarget.sim.run import run_cycle
 
@@ -103,3 +106,59 @@ def test_ramps_are_shared_and_unchanged():
 def test_tune_allocator_is_idempotent():
     first = memory.tune_allocator()
     assert memory.tune_allocator() is first
+
+
+# ---- kernel shortcuts of the second speed pass (issue 11 sedan budget) --------------------------------
+
+
+def _uncollapsed(maps):
+    """The cell maps as the generated 2 x 2 constant maps they were before ``compile_vehicle`` collapsed them."""
+    sx, sy = np.array([0.0, 1.0]), np.array([-20.0, 60.0])
+    return maps._replace(tau_soc=sx, tau_temp=sy, tau1=np.full((2, 2), maps.tau1[0, 0]),
+                         r2_soc=sx, r2_temp=sy, r2=np.full((2, 2), maps.r2[0, 0]),
+                         tau2_soc=sx, tau2_temp=sy, tau2=np.full((2, 2), maps.tau2[0, 0]))
+
+
+def test_constant_cell_maps_are_read_without_a_lookup(sedan):
+    """A map with one value everywhere is stored 1 x 1 and read as that value: what the bilinear lookup
+    of the 2 x 2 map gives (to rounding), and the same run."""
+    m = sedan.maps
+    assert m.tau1.shape == (1, 1) and m.r2.shape == (1, 1) and m.tau2.shape == (1, 1)
+    assert m.r0.shape[0] > 1  # a real map stays a map
+    full = _uncollapsed(m)
+    for soc in (0.05, 0.5, 0.97):
+        for tc in (-25.0, 10.0, 45.0):  # -25 °C: outside the generated axes (clamped, same value)
+            a = K.cell_state(m, soc, tc, np.zeros(1, np.int64))
+            b = K.cell_state(full, soc, tc, np.zeros(1, np.int64))
+            assert a == pytest.approx(b, rel=1e-15, abs=0.0)
+    r1 = run_cycle(sedan, wltc_class3b())
+    r2 = run_cycle(dataclasses.replace(sedan, maps=full), wltc_class3b())
+    np.testing.assert_allclose(r1.energy_j, r2.energy_j, rtol=1e-12, atol=1e-6)
+    np.testing.assert_allclose(r1.trace["soc"], r2.trace["soc"], rtol=1e-13, atol=0.0)
+
+
+@pytest.mark.parametrize("grade", [0.0, 0.05, -0.12, 0.4])
+def test_slope_forms_agree(sedan, grade: float):
+    """road_loads / normal_loads / capability from (cos, sin) are the grade forms, bit for bit."""
+    p, cs = sedan.p, K._slope(grade)
+    for v in (0.0, 5.0, 30.0):
+        assert K.road_loads(p, v, grade) == K.road_loads_cs(p, v, *cs)
+        assert K.normal_loads(p, grade, 1.5, 200.0) == K.normal_loads_cs(p, *cs, 1.5, 200.0)
+        a = K.capability(p, sedan.maps, v, grade, 0.5, 0.8, 25.0, 0.0, 40.0, 40.0, 0.0, 0.0, np.zeros(1, np.int64))
+        b = K.capability_cs(p, sedan.maps, v, *cs, 0.5, 0.8, 25.0, 0.0, 40.0, 40.0, 0.0, 0.0,
+                            np.zeros(1, np.int64))
+        assert tuple(a) == tuple(b)
+
+
+def test_grade_changes_within_a_run_are_followed(sedan):
+    """The kernel takes the slope's trigonometry once per grade: a hold that is flat, then climbs 6 % for
+    200 s, then flat again does the climbing work of exactly those 200 s (m g sin(atan 0.06) v t)."""
+    v = 50 / 3.6
+    t = np.arange(0.0, 601.0)
+    g = np.where((t >= 200.0) & (t < 400.0), 0.06, 0.0)
+    cyc = Cycle("flat-climb-flat", t, np.full(t.shape, v), g)
+    r = run_cycle(sedan, cyc, v0_mps=v)
+    want_wh = sedan.p[L.MASS_TEST] * 9.80665 * np.sin(np.arctan(0.06)) * v * 200.0 / 3600.0
+    assert r.energy_wh("grade") == pytest.approx(want_wh, rel=2e-3)
+    flat = run_cycle(sedan, constant_speed(v, 600.0), v0_mps=v)
+    assert flat.energy_wh("grade") == 0.0

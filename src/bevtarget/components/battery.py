@@ -97,9 +97,13 @@ def cell_state(maps, soc, temp_c, clamp):
     # (drive.OP_HINT_SLOTS); a length-1 counter bisects
     ocv = interp1(maps.ocv_soc, maps.ocv_v, soc, clamp, 9)
     r0, r1 = interp2_pair(maps.r_soc, maps.r_temp, maps.r0, maps.r1, soc, temp_c, clamp, 10)  # R0, R1 share their axes
-    tau1 = interp2(maps.tau_soc, maps.tau_temp, maps.tau1, soc, temp_c, clamp)
-    r2 = interp2(maps.r2_soc, maps.r2_temp, maps.r2, soc, temp_c, clamp)
-    tau2 = interp2(maps.tau2_soc, maps.tau2_temp, maps.tau2, soc, temp_c, clamp)
+    # [speed] a map that is one value everywhere (the generated tau1/R2/tau2 defaults) is stored 1 x 1
+    # by compile_vehicle: its value without a lookup (nothing to clamp either)
+    tau1 = maps.tau1[0, 0] if maps.tau1.shape[0] == 1 else interp2(maps.tau_soc, maps.tau_temp, maps.tau1, soc,
+                                                                    temp_c, clamp)
+    r2 = maps.r2[0, 0] if maps.r2.shape[0] == 1 else interp2(maps.r2_soc, maps.r2_temp, maps.r2, soc, temp_c, clamp)
+    tau2 = maps.tau2[0, 0] if maps.tau2.shape[0] == 1 else interp2(maps.tau2_soc, maps.tau2_temp, maps.tau2, soc,
+                                                                    temp_c, clamp)
     return ocv, r0, r1, tau1, r2, tau2
 
 

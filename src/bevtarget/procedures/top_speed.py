@@ -73,14 +73,17 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     cv = as_compiled(vehicle)
     soc = initial_soc(cv, None)
     tc = cv.p[L.T_AMB]
-    vs = np.arange(1.0, settings.max_kmh + 5.0, 5.0) / 3.6
-    # scan at 5 km/h for the last speed with a positive net force, then 40 bisections (compiled)
+    limits = speed_limits_kmh(cv)
+    driven_limit = max((v for k, v in limits.items() if k != "governor"), default=0.0)
+    gov = limits.get("governor", 1e9)
+    # scan at 5 km/h for the last speed with a positive net force, then 40 bisections (compiled). At and
+    # above the lowest of the speed limits no motor gives torque, so the scan ends at the first 5 km/h
+    # point past it: the same points below it, the same last positive one and bracket [speed]
+    stop_kmh = min(settings.max_kmh + 5.0, min(driven_limit, gov) + 10.0)
+    vs = np.arange(1.0, stop_kmh, 5.0) / 3.6
     last, v_top = K.top_speed_search(cv.p, cv.maps, vs, soc, tc, cv.p[L.EDU_T], 40)
     if last < 0:
         return Result("top_speed", {"top_speed_kmh": None}, {"top_speed_kmh": "cannot move on the flat"})
-    limits = speed_limits_kmh(cv)
-    driven_limit = max(v for k, v in limits.items() if k != "governor")
-    gov = limits.get("governor", 1e9)
     if v_top * 3.6 >= 0.985 * min(driven_limit, gov):
         # a speed-limited car holds its limit; the kernel's torque fade over the last 1 % below
         # it is a numerical smoothing, so the limit itself is the top speed

@@ -300,6 +300,14 @@ def road_load_equivalents(v: Vehicle) -> tuple[float, float, float]:
 # ----------------------------------------------------------------- end task roadload
 
 
+def _collapse_constant(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A 2-D map with one value everywhere as 1 x 1 (``components.battery.cell_state`` then reads the
+    value without a lookup, the same value); any other map unchanged [speed]."""
+    if z.size and np.all(z == z.flat[0]):
+        return x[:1].copy(), y[:1].copy(), z[:1, :1].copy()
+    return x, y, z
+
+
 def compile_vehicle(v: Vehicle) -> CompiledVehicle:
     """The numeric form of a vehicle that the kernels take; derived quantities computed once.
 
@@ -381,9 +389,9 @@ def compile_vehicle(v: Vehicle) -> CompiledVehicle:
         dcs, dcp = np.array([0.0, 1.0]), np.array([1e9, 1e9])
 
     r_soc, r_temp, r0, r1 = shared_axes(rm["r0"], rm["r1"])
-    tau_soc, tau_temp, tau1 = map2d_arrays(rm["tau1"])
-    r2_soc, r2_temp, r2 = map2d_arrays(rm["r2"])
-    tau2_soc, tau2_temp, tau2 = map2d_arrays(rm["tau2"])
+    tau_soc, tau_temp, tau1 = _collapse_constant(*map2d_arrays(rm["tau1"]))
+    r2_soc, r2_temp, r2 = _collapse_constant(*map2d_arrays(rm["r2"]))
+    tau2_soc, tau2_temp, tau2 = _collapse_constant(*map2d_arrays(rm["tau2"]))
     maps = Maps(
         loss_x_f=mf.loss_x, loss_y_f=mf.loss_y, loss_z_f=mf.loss_z, inv_x_f=mf.inv_x, inv_y_f=mf.inv_y,
         inv_z_f=mf.inv_z,

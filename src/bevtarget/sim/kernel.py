@@ -18,7 +18,7 @@ Forward-facing, fixed step. Each step (see docs/MODEL.md §Simulator):
 All powers are evaluated at the step-mean speed v̄ = (v + v')/2 so that the energy
 audit closes exactly: ½ m_eq (v'² - v²) = m_eq a v̄ dt.
 
-Speed conventions (a step costs ~0.3 µs; most of what it cost before was bookkeeping, not
+Speed conventions (a step costs ~0.33 µs; most of what it cost before was bookkeeping, not
 physics):
 
 * every per-step helper (here and in components/, control/) is compiled with
@@ -51,6 +51,16 @@ physics):
   quarter of the trace memory written per step. The trace arrays come from the heap, not a fresh
   mmap per run (``sim/memory.py``). Checked bit for bit against the full status (figures, reasons,
   info, audits, every trace) of seven cars, 5111100024001 and 8333333022022 among them.
+* [speed2] (sedan status 18.4 -> 16.7 ms, ~370 -> ~330 ns per WLTC step) a cell map with one value
+  everywhere (the generated tau1, R2, tau2 defaults) is stored 1 x 1 by ``compile_vehicle`` and read
+  without a lookup (``battery.cell_state``); exp(-dt/tau) of the RC branches is taken again only when
+  tau changes; the slope's trigonometry once per grade (``road_loads_cs``, ``normal_loads_cs``,
+  ``capability_cs``: the grade forms call them); a trace whose grade is 0 throughout skips the grade
+  lookup, and the reference speed at t + dt is reused as the next step's at t when the two times are
+  the same number; the idle drag of the ``fixed``/``capability`` split only where an axle idles; the
+  top-speed scan ends past the lowest speed limit. Every figure of the full status of nine vehicles
+  (the seven above, suv, sport) within 1e-11 relative of before (the collapsed maps round differently
+  in the last bit); ``tests/sim/test_speed_equivalence.py``.
 """
 
 from __future__ import annotations
@@ -239,6 +249,13 @@ def road_loads(p, v, grade):
     (``Vehicle.road_load``) enter through their equivalents (sim/compile.py, docs/MODEL.md).
     """
     cos_th, sin_th = _slope(grade)
+    return road_loads_cs(p, v, cos_th, sin_th)
+
+
+@njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
+def road_loads_cs(p, v, cos_th, sin_th):
+    """``road_loads`` from the slope angle's (cos theta, sin theta) (``_slope``): ``simulate`` takes the
+    trigonometry once per grade, not per step (a hold on a grade) [speed]."""
     m = p[MASS_TEST]
     drag = 0.5 * p[RHO] * p[CDA] * v * v
     roll = (p[ROLL] * m * G + p[RL_F1] * v) * cos_th if v > 1e-6 else 0.0
@@ -259,6 +276,12 @@ def _slope(grade):
 def normal_loads(p, grade, accel, drag):
     """Axle normal loads [N] with longitudinal load transfer (drag taken at CG height)."""
     cos_th, sin_th = _slope(grade)
+    return normal_loads_cs(p, cos_th, sin_th, accel, drag)
+
+
+@njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
+def normal_loads_cs(p, cos_th, sin_th, accel, drag):
+    """``normal_loads`` from the slope angle's (cos theta, sin theta) [speed]."""
     m = p[MASS_TEST]
     w = m * G
     transfer = (m * accel + w * sin_th + drag) * p[CGH] / p[WB]
@@ -287,8 +310,17 @@ def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pul
 
     ``regen=False`` leaves the regenerative limits at 0 (``simulate`` evaluates them with
     :func:`regen_force_max` only on a braking step) [perf2]."""
-    drag, roll, fgrade = road_loads(p, v, grade)
-    fzf, fzr = normal_loads(p, grade, accel, drag)
+    cos_th, sin_th = _slope(grade)
+    return capability_cs(p, maps, v, cos_th, sin_th, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pulse_used,
+                         pulse_chg, clamp, regen)
+
+
+@njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
+def capability_cs(p, maps, v, cos_th, sin_th, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pulse_used, pulse_chg,
+                  clamp, regen=True):
+    """``capability`` from the slope angle's (cos theta, sin theta) (``_slope``) [speed]."""
+    drag, roll, fgrade = road_loads_cs(p, v, cos_th, sin_th)
+    fzf, fzr = normal_loads_cs(p, cos_th, sin_th, accel, drag)
     ocv, r0, r1, tau1, r2, tau2 = cell_state(maps, soc, t_cell, clamp)
     i_dis, _ = current_limits(p, soc, t_cell, pulse_used, p[PULSE_S])
     _, i_chg = current_limits(p, soc, t_cell, pulse_chg, p[PULSE_S])
@@ -397,14 +429,17 @@ def settle_drive(p, maps, f_dem, ff_max, fr_max, v, fzf, fzr, clamp, closed_f, c
     it has is asked to close)."""
     open_f = p[AX_F + A_DISC] > 0.5  # a disconnect axle the split does not use is opened: no drag
     open_r = p[AX_R + A_DISC] > 0.5
-    fif = 0.0 if open_f else idle_force(p, AX_F, v)
-    fir = 0.0 if open_r else idle_force(p, AX_R, v)
     both = p[AX_F + A_DRIVE] > 0.5 and p[AX_R + A_DRIVE] > 0.5
     if p[SPLIT_EFF] > 0.5 and both:
+        fif = 0.0 if open_f else idle_force(p, AX_F, v)
+        fir = 0.0 if open_r else idle_force(p, AX_R, v)
         ff, fr = efficiency_split(p, maps, f_dem, ff_max, fr_max, v, fzf, fzr, fif, fir, clamp)
     else:
         ff, fr = split_drive(p, f_dem, ff_max, fr_max, v)
-        ff, fr = compensate_idle(ff, fr, fif, fir, ff_max, fr_max)
+        if ff == 0.0 or fr == 0.0:  # [speed] idle drag only where an axle idles (compensate_idle: else unchanged)
+            fif = 0.0 if open_f else idle_force(p, AX_F, v)
+            fir = 0.0 if open_r else idle_force(p, AX_R, v)
+            ff, fr = compensate_idle(ff, fr, fif, fir, ff_max, fr_max)
     want_f = ff > 0.0
     want_r = fr > 0.0
     if want_f and not closed_f:  # engaging: the other axle alone meanwhile
@@ -681,6 +716,17 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     e_tqf = 0.0
     e_tqr = 0.0
     t_cmd = 0.0  # WOT: motor torque command [N m per motor], rises at TQ_RATE from zero (awdcars)
+    flat_ref = mode == MODE_TRACE and not np.any(ref_grade != 0.0)  # [speed] a trace on the flat throughout
+    t_next = 0.0
+    vref_next = 0.0
+    clamp_next = 0
+    grade_last = 0.0  # [speed] the grade of the last _slope call and its (cos, sin): on the flat (1, 0)
+    cos_th = 1.0
+    sin_th = 0.0
+    tau1_last = -1.0  # [speed] the RC time constants of the last exp(-dt/tau) and its value
+    tau2_last = -1.0
+    k1 = 0.0
+    k2 = 0.0
     for k in range(n_steps):
         t = k * dt
         soc_k = soc  # states at the start of the step (what the trace records)
@@ -688,9 +734,18 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
         tmf_k = t_mf
         tmr_k = t_mr
         if mode == MODE_TRACE:
-            grade = interp1_uniform(ref_time, ref_grade, t, clamp)  # the trace's time axis: O(1) lookups
-            vref_now = interp1_uniform(ref_time, ref_speed, t, clamp)
-            vref_next = interp1_uniform(ref_time, ref_speed, t + dt, clamp)
+            # the trace's time axis: O(1) lookups; a flat trace's grade is 0 without one, and the last
+            # step's lookup at t + dt is this step's at t where the two times are the same number [speed]
+            grade = 0.0 if flat_ref else interp1_uniform(ref_time, ref_grade, t, clamp)
+            if k > 0 and t == t_next:
+                vref_now = vref_next
+                clamp[0] += clamp_next
+            else:
+                vref_now = interp1_uniform(ref_time, ref_speed, t, clamp)
+            t_next = t + dt
+            c0 = clamp[0]
+            vref_next = interp1_uniform(ref_time, ref_speed, t_next, clamp)
+            clamp_next = clamp[0] - c0
         else:
             grade = ref_grade[0]
             vref_now = 1e9
@@ -729,9 +784,12 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
                 in_gear[j] += dt
             gear_rec_f = g_eng[0] + 1.0 if p[AX_F + A_DRIVE] > 0.5 else 0.0
             gear_rec_r = g_eng[1] + 1.0 if p[AX_R + A_DRIVE] > 0.5 else 0.0
-        drag, roll, fgrade = road_loads(p, v, grade)
-        cap = capability(p, maps, v, grade, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr, pulse_used, pulse_chg, clamp,
-                         False)  # regen limits below, on braking steps only [perf2]
+        if grade != grade_last:  # [speed] the slope's trigonometry once per grade (_slope)
+            grade_last = grade
+            cos_th, sin_th = _slope(grade)
+        drag, roll, fgrade = road_loads_cs(p, v, cos_th, sin_th)
+        cap = capability_cs(p, maps, v, cos_th, sin_th, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr, pulse_used,
+                            pulse_chg, clamp, False)  # regen limits below, on braking steps only [perf2]
         ff_max = cap.force_max_front_n
         fr_max = cap.force_max_rear_n
         if mode == MODE_WOT:
@@ -896,8 +954,19 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             cnt[K_VLIM] += 1
         p_chem = ocv * i_cell * ncell
         p_bl = p_chem - v_cell * i_cell * ncell
-        v1 = rc_update(v1, cap.r1_ohm, cap.tau1_s, i_cell, dt)
-        v2 = rc_update(v2, cap.r2_ohm, cap.tau2_s, i_cell, dt)
+        # RC branches: exp(-dt/tau) again only when tau changed (a constant tau: once per run) [speed];
+        # the same update as components.battery.rc_update
+        if cap.tau1_s != tau1_last:
+            tau1_last = cap.tau1_s
+            k1 = math.exp(-dt / tau1_last)
+        v1 = 0.0 if cap.r1_ohm <= 0.0 else v1 * k1 + cap.r1_ohm * i_cell * (1.0 - k1)
+        if cap.r2_ohm <= 0.0:
+            v2 = 0.0
+        else:
+            if cap.tau2_s != tau2_last:
+                tau2_last = cap.tau2_s
+                k2 = math.exp(-dt / tau2_last)
+            v2 = v2 * k2 + cap.r2_ohm * i_cell * (1.0 - k2)
         soc -= i_cell * dt / (3600.0 * p[CAP_AH])
         if i_cell >= 0.0:
             pulse_used = pulse_update(pulse_used, i_cell, p[I_DIS_C], p[PULSE_S], dt)
