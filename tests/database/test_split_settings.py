@@ -24,5 +24,5 @@ def test_a_database_of_the_old_model_is_refused_naming_version_and_split():
     meta = {"catalog_hash": "h", "model_version": "1", "settings": json.dumps(old)}
     diffs = _check_match(Path("old.duckdb"), meta, expected)
     text = "\n".join(diffs)
-    assert "model version: file has '1', now '2'" in text
+    assert f"model version: file has '1', now '{bevtarget.MODEL_VERSION}'" in text
     assert "torque_split: file None, now 'efficiency'" in text

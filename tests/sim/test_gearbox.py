@@ -171,10 +171,13 @@ def test_top_speed_in_the_best_gear(two_speed, cv2):
     assert res.info["speed_limits_kmh"]["rear"] == pytest.approx(limit)
     # max_drive_force takes the better gear at every speed
     for v in (5.0, 20.0, 40.0, 55.0):
-        f, _ = K.max_drive_force(cv2.p, cv2.maps, v, 0.0, 0.9, 25.0, 50.0)
-        f1, _ = K.max_drive_force(compile_vehicle(_only(two_speed, 1)).p, cv2.maps, v, 0.0, 0.9, 25.0, 50.0)
-        f2, _ = K.max_drive_force(compile_vehicle(_only(two_speed, 2)).p, cv2.maps, v, 0.0, 0.9, 25.0, 50.0)
-        assert f == pytest.approx(max(f1, f2), rel=1e-12)
+        for need in (0.0, 1500.0):  # without and with the tire slip of a needed force
+            f, _ = K.max_drive_force(cv2.p, cv2.maps, v, 0.0, 0.9, 25.0, 50.0, need)
+            f1, _ = K.max_drive_force(compile_vehicle(_only(two_speed, 1)).p, cv2.maps, v, 0.0, 0.9, 25.0, 50.0,
+                                      need)
+            f2, _ = K.max_drive_force(compile_vehicle(_only(two_speed, 2)).p, cv2.maps, v, 0.0, 0.9, 25.0, 50.0,
+                                      need)
+            assert f == pytest.approx(max(f1, f2), rel=1e-12)
 
 
 # ------------------------------------------------------------------ cycles

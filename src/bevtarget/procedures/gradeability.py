@@ -51,10 +51,10 @@ class Settings:
 
 def launch_margin(cv: CompiledVehicle, grade: float) -> float:
     soc = initial_soc(cv, None)
-    f, _ = K.max_drive_force(cv.p, cv.maps, 0.1, grade, soc, cv.p[L.T_AMB], cv.p[L.EDU_T])
     th = math.atan(grade)
-    m = cv.p[L.MASS_TEST]
-    return f - m * G * (math.sin(th) + cv.p[L.ROLL] * math.cos(th))
+    need = cv.p[L.MASS_TEST] * G * (math.sin(th) + cv.p[L.ROLL] * math.cos(th))
+    f, _ = K.max_drive_force(cv.p, cv.maps, 0.1, grade, soc, cv.p[L.T_AMB], cv.p[L.EDU_T], need)
+    return f - need
 
 
 def hold_margin(cv: CompiledVehicle, grade: float, s: Settings) -> tuple[float, str]:

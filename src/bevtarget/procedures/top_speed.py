@@ -42,8 +42,8 @@ def reachable(cv: CompiledVehicle, v_mps: float) -> bool:
 
 def net_force(cv: CompiledVehicle, v: float, soc: float, tc: float) -> tuple[float, int]:
     """(largest tractive force - flat road load [N], what limits the force) at v [m/s], SoC and cell temperature."""
-    f, lim = K.max_drive_force(cv.p, cv.maps, v, 0.0, soc, tc, cv.p[L.EDU_T])
     drag, roll, _ = K.road_loads(cv.p, v, 0.0)
+    f, lim = K.max_drive_force(cv.p, cv.maps, v, 0.0, soc, tc, cv.p[L.EDU_T], drag + roll)
     return f - drag - roll, lim
 
 
@@ -96,7 +96,9 @@ def run(vehicle: VehicleLike, *, settings: Settings = Settings()) -> Result:
     info = {"top_speed_limiter": limiter, "speed_limits_kmh": limits}
     if cv.p[L.AX_F + L.A_NGEARS] > 1.5 or cv.p[L.AX_R + L.A_NGEARS] > 1.5:
         # multi-speed: the gears (1 = 1st) of the largest tractive force just below the top speed
-        gf, gr = K.best_gears(cv.p, cv.maps, v_top * 0.999, 0.0, soc, tc, cv.p[L.EDU_T])
+        # (the no-slip envelope, f_need = 0: at 0.999 of a speed limit the road load's tire slip would put
+        # the motor of every gear past its limit, and the report would lose the gear that holds it)
+        gf, gr = K.best_gears(cv.p, cv.maps, v_top * 0.999, 0.0, soc, tc, cv.p[L.EDU_T], 0.0)
         info["top_speed_gears"] = {ax: g for ax, g, base in (("front", gf, L.AX_F), ("rear", gr, L.AX_R))
                                    if cv.p[base + L.A_DRIVE] > 0.5}
     return Result("top_speed", figures, info=info)

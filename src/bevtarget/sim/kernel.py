@@ -7,7 +7,8 @@ Forward-facing, fixed step. Each step (see docs/MODEL.md §Simulator):
 1. driver: force demand = feed-forward (road load + inertia to reach the trace's next
    point) + PI on the speed error; WOT mode demands "everything";
 2. capability: BMS discharge/charge power limits, motor envelopes with thermal
-   derating and speed limits, traction limits from load transfer and tire friction;
+   derating and speed limits (at the wheels' speed v (1 + s), the last step's driving
+   slip: model version 3), traction limits from load transfer and tire friction;
 3. VCU: torque split (``control.torque_split``: fixed share, by capability with the
    remainder shifted to the other axle, or least battery power: ``settle_drive``), idle
    drag of an axle given no torque, disconnect units with their engagement time,
@@ -317,8 +318,13 @@ def capability(p, maps, v, grade, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pul
 
 @njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
 def capability_cs(p, maps, v, cos_th, sin_th, accel, soc, t_cell, vrc, t_mot_f, t_mot_r, pulse_used, pulse_chg,
-                  clamp, regen=True):
-    """``capability`` from the slope angle's (cos theta, sin theta) (``_slope``) [speed]."""
+                  clamp, regen=True, slip_f=0.0, slip_r=0.0):
+    """``capability`` from the slope angle's (cos theta, sin theta) (``_slope``) [speed].
+
+    ``slip_f``, ``slip_r``: the driving slip of each axle's tires (``simulate``: the last step's). A
+    motor turns at the wheel's speed v (1 + slip), not the vehicle's, so its envelope (constant power
+    above base speed, the speed limit) is taken there: the largest force is P / (v (1 + s)), and the
+    motor never gives more than its peak power (issue 11, motor envelope)."""
     drag, roll, fgrade = road_loads_cs(p, v, cos_th, sin_th)
     fzf, fzr = normal_loads_cs(p, cos_th, sin_th, accel, drag)
     ocv, r0, r1, tau1, r2, tau2 = cell_state(maps, soc, t_cell, clamp)
@@ -329,8 +335,8 @@ def capability_cs(p, maps, v, cos_th, sin_th, accel, soc, t_cell, vrc, t_mot_f, 
     # (constant above base speed, since power and voltage scale together), within the BMS limit
     i_env = min((p[AX_F + A_IDC] * p[AX_F + A_DRIVE] + p[AX_R + A_IDC] * p[AX_R + A_DRIVE]) / p[NP], i_dis)
     u_bus = p[NS] * (ocv - vrc - r0 * i_env)
-    mf = max_wheel_force(p, AX_F, v, t_mot_f, False, bus_power_scale(p, AX_F, u_bus))
-    mr = max_wheel_force(p, AX_R, v, t_mot_r, False, bus_power_scale(p, AX_R, u_bus))
+    mf = max_wheel_force(p, AX_F, v * (1.0 + slip_f), t_mot_f, False, bus_power_scale(p, AX_F, u_bus))
+    mr = max_wheel_force(p, AX_R, v * (1.0 + slip_r), t_mot_r, False, bus_power_scale(p, AX_R, u_bus))
     # traction: mu Fz, times the force ratio at the traction-control slip target (1 without TC)
     tf = p[AX_F + A_MU] * fzf * p[AX_F + A_TCR] if p[AX_F + A_DRIVE] > 0.5 else 0.0
     tr = p[AX_R + A_MU] * fzr * p[AX_R + A_TCR] if p[AX_R + A_DRIVE] > 0.5 else 0.0
@@ -720,6 +726,8 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
     t_next = 0.0
     vref_next = 0.0
     clamp_next = 0
+    slip_drive_f = 0.0  # driving slip of each axle at the last step (0 when it did not drive)
+    slip_drive_r = 0.0
     grade_last = 0.0  # [speed] the grade of the last _slope call and its (cos, sin): on the flat (1, 0)
     cos_th = 1.0
     sin_th = 0.0
@@ -788,8 +796,10 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             grade_last = grade
             cos_th, sin_th = _slope(grade)
         drag, roll, fgrade = road_loads_cs(p, v, cos_th, sin_th)
+        # regen limits below, on braking steps only [perf2]; the motor envelopes at the wheels' speed with
+        # the last step's driving slip (issue 11: the motor's power limit holds at its own speed)
         cap = capability_cs(p, maps, v, cos_th, sin_th, a_prev, soc, t_cell, v1 + v2, t_mf, t_mr, pulse_used,
-                            pulse_chg, clamp, False)  # regen limits below, on braking steps only [perf2]
+                            pulse_chg, clamp, False, slip_drive_f, slip_drive_r)
         ff_max = cap.force_max_front_n
         fr_max = cap.force_max_rear_n
         if mode == MODE_WOT:
@@ -922,6 +932,8 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
         # ---- operating points at the step-mean speed
         sf = axle_slip(ff, p[AX_F + A_MU] * fzf, m_slip_ratio_f, m_slip_f)
         sr = axle_slip(fr, p[AX_R + A_MU] * fzr, m_slip_ratio_r, m_slip_r)
+        slip_drive_f = sf if ff > 0.0 else 0.0  # the next step's envelope speed factor (1 + slip)
+        slip_drive_r = sr if fr > 0.0 else 0.0
         vwf = vm * (1.0 + sf) if ff >= 0 else vm * (1.0 - sf)
         vwr = vm * (1.0 + sr) if fr >= 0 else vm * (1.0 - sr)
         # an axle the VCU gave torque runs on its maps; one it gave none idles (drag, inverter off);
@@ -1141,16 +1153,23 @@ def _motor_temp(p, a, temp, loss_axle, dt):
 
 
 @njit(cache=True, fastmath=True, error_model="numpy")
-def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
+def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot, f_need):
     """Steady-state capability: the largest net tractive force at speed v (battery-power
     limited, acceleration zero) and its limiter code. Used by top speed and gradeability.
+
+    ``f_need`` [N]: the resisting force the result is compared with (the flat road load, the grade
+    resistance). The motors turn at the wheels' speed v (1 + slip), and the slip grows with the force,
+    so the largest force F* solves F* = E(s(F*)) with the envelope force E decreasing in the slip; the
+    envelope is taken at the slip of ``f_need`` (shared over the axles as their no-slip largest forces):
+    E(s(f_need)) > f_need exactly when F* > f_need, i.e. the comparison of the result with ``f_need``
+    is that of the self-consistent force (issue 11, motor envelope at the motor's speed).
 
     A multi-speed car is evaluated in every combination of its axles' gears and the best taken
     (top speed in the best gear, launch grade in 1st; gearbox task)."""
     nf = int(p[AX_F + A_NGEARS])
     nr = int(p[AX_R + A_NGEARS])
     if nf <= 1 and nr <= 1:
-        return _max_drive_force_engaged(p, maps, v, grade, soc, t_cell, t_mot)
+        return _max_drive_force_engaged(p, maps, v, grade, soc, t_cell, t_mot, f_need)
     q = p.copy()
     best = -1.0
     best_lim = 4
@@ -1158,7 +1177,7 @@ def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
         set_gear(q, AX_F, gf)
         for gr in range(max(nr, 1)):
             set_gear(q, AX_R, gr)
-            f, lim = _max_drive_force_engaged(q, maps, v, grade, soc, t_cell, t_mot)
+            f, lim = _max_drive_force_engaged(q, maps, v, grade, soc, t_cell, t_mot, f_need)
             if f > best:
                 best = f
                 best_lim = lim
@@ -1166,8 +1185,9 @@ def max_drive_force(p, maps, v, grade, soc, t_cell, t_mot):
 
 
 @njit(cache=True, fastmath=True, error_model="numpy")
-def best_gears(p, maps, v, grade, soc, t_cell, t_mot):
-    """(front gear, rear gear) (1 = 1st) of the largest steady-state tractive force at speed v."""
+def best_gears(p, maps, v, grade, soc, t_cell, t_mot, f_need):
+    """(front gear, rear gear) (1 = 1st) of the largest steady-state tractive force at speed v
+    (``f_need``: as :func:`max_drive_force`)."""
     q = p.copy()
     best = -1.0
     bf = 0
@@ -1176,7 +1196,7 @@ def best_gears(p, maps, v, grade, soc, t_cell, t_mot):
         set_gear(q, AX_F, gf)
         for gr in range(int(p[AX_R + A_NGEARS])):
             set_gear(q, AX_R, gr)
-            f, _ = _max_drive_force_engaged(q, maps, v, grade, soc, t_cell, t_mot)
+            f, _ = _max_drive_force_engaged(q, maps, v, grade, soc, t_cell, t_mot, f_need)
             if f > best:
                 best = f
                 bf = gf
@@ -1185,24 +1205,36 @@ def best_gears(p, maps, v, grade, soc, t_cell, t_mot):
 
 
 @njit(cache=True, fastmath=True, error_model="numpy")
-def _max_drive_force_engaged(p, maps, v, grade, soc, t_cell, t_mot):
+def _max_drive_force_engaged(p, maps, v, grade, soc, t_cell, t_mot, f_need):
     """:func:`max_drive_force` in the gears engaged in ``p``."""
     clamp = np.zeros(1, np.int64)
-    cap = capability(p, maps, v, grade, 0.0, soc, t_cell, 0.0, t_mot, t_mot, 0.0, 0.0, clamp)
-    ff_max = cap.force_max_front_n
-    fr_max = cap.force_max_rear_n
-    fzf = cap.normal_load_front_n
-    fzr = cap.normal_load_rear_n
+    cos_th, sin_th = _slope(grade)
     p_aux, _, _, _ = aux_power(p, t_cell)
-    # the strategy's largest total force (task "split"): fixed min(Ff/s, Fr/(1-s)), else both limits;
-    # steady state: disconnect units closed, an axle given no torque idles (its drag made up by the other)
-    if p[SPLIT_EFF] > 0.5:
-        ff, fr = ff_max, fr_max
-    elif p[SPLIT_CAP] > 0.5:
-        ff, fr = split_drive(p, ff_max + fr_max, ff_max, fr_max, v)
-    else:
-        ff, fr = fixed_split(ff_max + fr_max, fixed_share(p, v), ff_max, fr_max)
-    ff, fr = compensate_idle(ff, fr, idle_force(p, AX_F, v), idle_force(p, AX_R, v), ff_max, fr_max)
+    slip_f = 0.0
+    slip_r = 0.0
+    for it in range(2):  # 0: no slip; 1: the motors at the wheels' speed with the slip of f_need
+        cap = capability_cs(p, maps, v, cos_th, sin_th, 0.0, soc, t_cell, 0.0, t_mot, t_mot, 0.0, 0.0, clamp,
+                            True, slip_f, slip_r)
+        ff_max = cap.force_max_front_n
+        fr_max = cap.force_max_rear_n
+        fzf = cap.normal_load_front_n
+        fzr = cap.normal_load_rear_n
+        # the strategy's largest total force (task "split"): fixed min(Ff/s, Fr/(1-s)), else both limits;
+        # steady state: disconnect units closed, an axle given no torque idles (its drag made up by the other)
+        if p[SPLIT_EFF] > 0.5:
+            ff, fr = ff_max, fr_max
+        elif p[SPLIT_CAP] > 0.5:
+            ff, fr = split_drive(p, ff_max + fr_max, ff_max, fr_max, v)
+        else:
+            ff, fr = fixed_split(ff_max + fr_max, fixed_share(p, v), ff_max, fr_max)
+        ff, fr = compensate_idle(ff, fr, idle_force(p, AX_F, v), idle_force(p, AX_R, v), ff_max, fr_max)
+        if it == 0:
+            tot = max(ff, 0.0) + max(fr, 0.0)
+            k = min(max(f_need, 0.0) / tot, 1.0) if tot > 0.0 else 0.0
+            if k <= 0.0:
+                break  # nothing to deliver: the no-slip envelope is the slip-free one
+            slip_f = axle_slip(ff * k, p[AX_F + A_MU] * fzf, maps.slip_ratio_f, maps.slip_f) if ff > 0.0 else 0.0
+            slip_r = axle_slip(fr * k, p[AX_R + A_MU] * fzr, maps.slip_ratio_r, maps.slip_r) if fr > 0.0 else 0.0
     lim = 1 if (cap.limiter_front == 1 or cap.limiter_rear == 1) else 2
     if ff_max + fr_max <= 0:
         lim = 4
@@ -1232,8 +1264,8 @@ def _max_drive_force_engaged(p, maps, v, grade, soc, t_cell, t_mot):
 @njit(cache=True, error_model="numpy")
 def net_flat_force(p, maps, v, soc, t_cell, t_mot):
     """``max_drive_force`` on the flat minus aero drag and rolling resistance [N] at v [m/s]."""
-    f, _ = max_drive_force(p, maps, v, 0.0, soc, t_cell, t_mot)
     drag, roll, _ = road_loads(p, v, 0.0)
+    f, _ = max_drive_force(p, maps, v, 0.0, soc, t_cell, t_mot, drag + roll)
     return f - drag - roll
 
 
@@ -1262,10 +1294,11 @@ def top_speed_search(p, maps, speeds, soc, t_cell, t_mot, iterations):
 @njit(cache=True, error_model="numpy")
 def launch_margin(p, maps, grade, soc, t_cell, t_mot):
     """Largest tractive force at walking pace (0.1 m/s) minus m g (sin theta + f cos theta) [N]."""
-    f, _ = max_drive_force(p, maps, 0.1, grade, soc, t_cell, t_mot)
     th = math.atan(grade)
     m = p[MASS_TEST]
-    return f - m * G * (math.sin(th) + p[ROLL] * math.cos(th))
+    need = m * G * (math.sin(th) + p[ROLL] * math.cos(th))
+    f, _ = max_drive_force(p, maps, 0.1, grade, soc, t_cell, t_mot, need)
+    return f - need
 
 
 @njit(cache=True, error_model="numpy")
