@@ -39,7 +39,8 @@ from typing import Any as _Any
 
 __version__ = "0.1.0"
 MODEL_VERSION = "3"  # 2: torque-split strategies, idle drag by machine type (issue 11); 3: motor envelope at
-# the wheels' speed with the tire slip (docs/MODEL.md "Envelope at the motor's own speed")
+# the wheels' speed with the tire slip (docs/MODEL.md "Envelope at the motor's own speed"), thermal guard of the
+# efficiency split (docs/MODEL.md §VCU)
 
 # module -> the public names it gives, under their own names
 _FROM: dict[str, tuple[str, ...]] = {

@@ -6,7 +6,10 @@ Positive demand, by ``control.torque_split`` (docs/MODEL.md §VCU):
   to the other, so the total is min(F, Ff_max / s, Fr_max / (1 - s)) (s = 0 or 1: one axle);
 * ``capability``: in proportion to each axle's capability, the overflow to the other axle;
 * ``efficiency``: the split with the least battery power (``sim/kernel.efficiency_split``:
-  it needs the loss maps); full throttle: every axle at its limit.
+  it needs the loss maps); full throttle: every axle at its limit. Thermal guard: while a
+  driven axle's winding is within ``THERMAL_GUARD_K`` of its derating start, the demand is
+  shared by the axles' motor torque capability weighted by their thermal headroom
+  (:func:`thermal_split`), so the cooler axle takes over before the hot one derates.
 
 An axle given no torque idles de-energized; :func:`compensate_idle` adds its drag to the
 other axle's force so the demand is still met.
@@ -23,8 +26,13 @@ from numba import njit
 from bevtarget.components.drive import SPEED_FADE, speed_limit_rad_s
 from bevtarget.sim.layout import (
     A_DISC,
+    A_DRIVE,
+    A_DSTART,
+    A_ETA,
     A_GEAR,
+    A_NMOT,
     A_R,
+    A_TPK,
     AX_F,
     AX_R,
     BRAKE_SHARE_F,
@@ -128,3 +136,35 @@ def blend_brakes(p, need, v, regen_cap_f, regen_cap_r, p_charge_max, p_aux):
         share = 1.0
     rf, rr = _share_out(reg, share, cf, cr)
     return rf, rr, need - rf - rr
+
+
+# ---- thermal guard of the efficiency split (issue 11) --------------------------------------------
+# Within this many kelvin below an axle's derating start the VCU stops loading one axle for efficiency.
+# Engineering estimate: a warning band ahead of the hard limit, two thirds of the 30 K derating ramp of
+# the schema's default motor (150 -> 180 °C), so the redistribution is complete before any torque is
+# lost; not fitted to a figure. Cycles do not reach it (windings stay below ~100 °C).
+THERMAL_GUARD_K = 20.0
+
+
+@njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
+def thermally_guarded(p, t_mot_f, t_mot_r):
+    """True when a driven axle's winding [°C] is within ``THERMAL_GUARD_K`` of its derating start."""
+    hot_f = p[AX_F + A_DRIVE] > 0.5 and t_mot_f >= p[AX_F + A_DSTART] - THERMAL_GUARD_K
+    hot_r = p[AX_R + A_DRIVE] > 0.5 and t_mot_r >= p[AX_R + A_DSTART] - THERMAL_GUARD_K
+    return hot_f or hot_r
+
+
+@njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
+def thermal_split(p, f_dem, ff_max, fr_max, t_mot_f, t_mot_r):
+    """(front, rear) wheel forces [N] of the thermal guard: the demand shared in proportion to each
+    axle's motor torque capability at the wheel (n T_peak G eta / r: equal shares of their peak torque
+    per motor, so equal copper-loss fractions) times its thermal headroom (derating start minus winding
+    temperature, >= 0), the overflow to the other axle within its limit (as ``capability``)."""
+    cf = p[AX_F + A_NMOT] * p[AX_F + A_TPK] * p[AX_F + A_GEAR] * p[AX_F + A_ETA] / p[AX_F + A_R]
+    cr = p[AX_R + A_NMOT] * p[AX_R + A_TPK] * p[AX_R + A_GEAR] * p[AX_R + A_ETA] / p[AX_R + A_R]
+    wf = cf * max(p[AX_F + A_DSTART] - t_mot_f, 0.0)
+    wr = cr * max(p[AX_R + A_DSTART] - t_mot_r, 0.0)
+    if wf + wr <= 0.0:  # both at or past their derating start: by capability alone
+        wf = cf
+        wr = cr
+    return _share_out(f_dem, wf / (wf + wr), ff_max, fr_max)

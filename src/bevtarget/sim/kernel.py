@@ -92,7 +92,15 @@ from bevtarget.components.drive import (
 )
 from bevtarget.components.maps import interp1, interp1_uniform
 from bevtarget.control.driver import driver_force
-from bevtarget.control.vcu import blend_brakes, compensate_idle, fixed_share, fixed_split, split_drive
+from bevtarget.control.vcu import (
+    blend_brakes,
+    compensate_idle,
+    fixed_share,
+    fixed_split,
+    split_drive,
+    thermal_split,
+    thermally_guarded,
+)
 from bevtarget.sim.layout import (
     A_BRAKE,
     A_DISC,
@@ -427,16 +435,19 @@ def efficiency_split(p, maps, f, ff_max, fr_max, v, fzf, fzr, fif, fir, clamp):
 
 
 @njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
-def settle_drive(p, maps, f_dem, ff_max, fr_max, v, fzf, fzr, clamp, closed_f, closed_r):
+def settle_drive(p, maps, f_dem, ff_max, fr_max, v, fzf, fzr, clamp, closed_f, closed_r, t_mot_f=0.0, t_mot_r=0.0):
     """The VCU's positive-demand split with the strategy of ``p`` (``control.torque_split``),
     disconnect units and idle drag. closed_f / closed_r: the axle's disconnect unit transmits
-    (always True without one). Returns (front force, rear force, want front, want rear): the
-    forces include idle drag; ``want`` flags an axle the split gives torque (a disconnect unit
-    it has is asked to close)."""
+    (always True without one); t_mot_f / t_mot_r: the windings' temperatures [°C] (the
+    ``efficiency`` split's thermal guard, ``control.vcu.THERMAL_GUARD_K``). Returns (front force, rear
+    force, want front, want rear): the forces include idle drag; ``want`` flags an axle the split
+    gives torque (a disconnect unit it has is asked to close)."""
     open_f = p[AX_F + A_DISC] > 0.5  # a disconnect axle the split does not use is opened: no drag
     open_r = p[AX_R + A_DISC] > 0.5
     both = p[AX_F + A_DRIVE] > 0.5 and p[AX_R + A_DRIVE] > 0.5
-    if p[SPLIT_EFF] > 0.5 and both:
+    if p[SPLIT_EFF] > 0.5 and both and thermally_guarded(p, t_mot_f, t_mot_r):
+        ff, fr = thermal_split(p, f_dem, ff_max, fr_max, t_mot_f, t_mot_r)  # thermal guard (control/vcu.py)
+    elif p[SPLIT_EFF] > 0.5 and both:
         fif = 0.0 if open_f else idle_force(p, AX_F, v)
         fir = 0.0 if open_r else idle_force(p, AX_R, v)
         ff, fr = efficiency_split(p, maps, f_dem, ff_max, fr_max, v, fzf, fzr, fif, fir, clamp)
@@ -830,7 +841,7 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
         closed_r = p[AX_R + A_DISC] < 0.5 or eng_r_s >= p[DISC_T]
         if f_dem >= 0.0:
             ff, fr, want_f, want_r = settle_drive(p, maps, f_dem, ff_max, fr_max, v_pred, fzf, fzr, clamp,
-                                                  closed_f, closed_r)
+                                                  closed_f, closed_r, t_mf, t_mr)
             if ff + fr < f_dem * (1 - 1e-9):
                 limiter = 1 if (cap.limiter_front == 1 or cap.limiter_rear == 1) else 2
             p_avail = p_dis - p_aux
