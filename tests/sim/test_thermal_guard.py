@@ -64,3 +64,18 @@ def test_cycles_never_reach_the_guard():
     tr = run_cycle(cv, wltc_class3b()).trace
     for base, ch in ((L.AX_F, "motor_temp_front_c"), (L.AX_R, "motor_temp_rear_c")):
         assert tr[ch].max() < cv.p[base + L.A_DSTART] - vcu.THERMAL_GUARD_K - 20.0
+
+
+def test_an_axle_the_guard_leaves_out_idles_with_its_drag(three_motor):
+    """A rear winding at its derating start gets no share: the rear idles (its drag on the wheels) and
+    the front makes that drag up, as an idle axle of any split."""
+    from bevtarget.sim import kernel as K
+
+    p = three_motor.p
+    ds = p[L.AX_R + L.A_DSTART]
+    ff, fr, want_f, want_r = K.settle_drive(p, three_motor.maps, 3000.0, 1e5, 1e5, 20.0, 8000.0, 8000.0,
+                                            np.zeros(1, np.int64), True, True, ds - 30.0, ds)
+    drag = K.idle_force(p, L.AX_R, 20.0)
+    assert drag < 0.0
+    assert fr == drag and ff == pytest.approx(3000.0 - drag)
+    assert want_f and not want_r

@@ -447,6 +447,10 @@ def settle_drive(p, maps, f_dem, ff_max, fr_max, v, fzf, fzr, clamp, closed_f, c
     both = p[AX_F + A_DRIVE] > 0.5 and p[AX_R + A_DRIVE] > 0.5
     if p[SPLIT_EFF] > 0.5 and both and thermally_guarded(p, t_mot_f, t_mot_r):
         ff, fr = thermal_split(p, f_dem, ff_max, fr_max, t_mot_f, t_mot_r)  # thermal guard (control/vcu.py)
+        if ff == 0.0 or fr == 0.0:  # an axle at its derating start given nothing idles: its drag, made up
+            fif = 0.0 if open_f else idle_force(p, AX_F, v)
+            fir = 0.0 if open_r else idle_force(p, AX_R, v)
+            ff, fr = compensate_idle(ff, fr, fif, fir, ff_max, fr_max)
     elif p[SPLIT_EFF] > 0.5 and both:
         fif = 0.0 if open_f else idle_force(p, AX_F, v)
         fir = 0.0 if open_r else idle_force(p, AX_R, v)
