@@ -10,8 +10,8 @@ uncertainty.
 
 Dual-motor cars (``drive = AWD``, issue 11) give the front motor in ``front_motor_*``
 columns (``motor_*`` is then the rear one), their published system power, and a gear
-ratio list ``a;b`` for a multi-speed gearbox; ``battery_power_w`` sets the BMS pulse power
-from published data (see its docstring).
+ratio list ``a;b`` for a multi-speed gearbox; ``battery_power_w`` and ``system_power_battery_w``
+set the BMS pulse power from published data (see their docstrings).
 
 ``car_to_vehicle`` turns a row into a ``Vehicle``. What is not public comes from
 ``DEFAULTS``: one table, the same for every car, no per-car tuning. Every default
@@ -132,9 +132,11 @@ DEFAULTS: dict[str, Default] = {
         {"NMC": 250.0, "LFP": 175.0}, "cell-level specific energy (only the pack heat capacity depends on it)"),
     "battery_power_over_motor_power": Default(
         1.0 / 0.90, "BMS pulse discharge limit (10 s, full battery) when no battery power is published "
-        "(battery_power_kw): the published system power (dual-motor cars; it is below the sum of the motors' when "
-        "the battery limits, e.g. VW ID.4 GTX 220 kW from 80 + 150 kW) or the motor power (single motor) / 0.90, "
-        "the battery-to-shaft efficiency at peak power (motor 0.95 x inverter 0.98 x margin)"),
+        "(battery_power_kw): the motor power (no system power published) / 0.90, the battery-to-shaft efficiency "
+        "at peak power (motor 0.95 x inverter 0.98 x margin; with the envelope at the wheels' speed it does not "
+        "bind there); with a published system power (dual-motor cars; below the sum of the motors' when the "
+        "battery limits, e.g. VW ID.4 GTX 220 kW from 80 + 150 kW) the starting point of system_power_battery_w, "
+        "which sets the limit so that the model's largest shaft power is that system power"),
     "continuous_over_pulse_current": Default(0.7, "engineering estimate: continuous / 10 s pulse discharge current"),
     "charge_c_rate": Default((1.0, 2.0), "continuous / pulse charge current in C (regen and charging acceptance)"),
     "aux_base_w": Default(
@@ -483,13 +485,48 @@ def _src(spec: CarSpec, group: str) -> str:
     return spec.sources.get(group, "")
 
 
+_SYSTEM_POWER_BATTERY: dict[str, tuple[float, str]] = {}
+
+
+def system_power_battery_w(spec: CarSpec) -> tuple[float, str]:
+    """(BMS pulse power [W], how it was set) of a dual-motor car whose system power is published and
+    its battery power is not: the published system power is the largest power the drive units give
+    at their shafts with the battery limiting (UN R85), so the battery limit is set such that the
+    model's largest shaft power at full throttle (full battery, flat, to the top speed) equals it.
+    Two fixed-point steps from ``battery_power_w`` (system power / 0.90): P_bat <- P_bat P_sys / P_shaft,max
+    (the battery-to-shaft efficiency at that point is the model's own). Kept per car."""
+    from bevtarget.sim.compile import compile_vehicle
+    from bevtarget.sim.run import run_wot
+
+    assert spec.system_power_w is not None
+    key = repr(spec)
+    hit = _SYSTEM_POWER_BATTERY.get(key)
+    if hit is not None:
+        return hit
+    p_bat, _ = battery_power_w(spec)
+    for _ in range(2):
+        data = car_to_vehicle_data(spec, battery=(p_bat, "calibration run"))
+        cv = compile_vehicle(parse_vehicle(data, f"real car '{spec.key}'"))
+        tr = run_wot(cv, stop_speed_mps=1e9, dt_s=0.01, max_time_s=60.0).trace
+        shaft = float((tr.steps("mech_power_front_w") + tr.steps("mech_power_rear_w")).max())
+        if shaft <= 0.0:
+            break
+        p_bat *= spec.system_power_w / shaft
+    out = (p_bat, f"set so that the largest shaft power at full throttle equals the published system power "
+                  f"({spec.system_power_w / 1000:.0f} kW): {p_bat / 1000:.1f} kW (two fixed-point steps from the "
+                  f"system power / 0.90)")
+    _SYSTEM_POWER_BATTERY[key] = out
+    return out
+
+
 def car_to_vehicle(spec: CarSpec, *, payload_kg: float = 0.0, governor: bool = True) -> Vehicle:
     """The bevtarget ``Vehicle`` of a real car, with the shared ``DEFAULTS`` (the validated
     form of :func:`car_to_vehicle_data`; same parameters)."""
     return parse_vehicle(car_to_vehicle_data(spec, payload_kg=payload_kg, governor=governor), f"real car '{spec.key}'")
 
 
-def car_to_vehicle_data(spec: CarSpec, *, payload_kg: float = 0.0, governor: bool = True) -> dict[str, Any]:
+def car_to_vehicle_data(spec: CarSpec, *, payload_kg: float = 0.0, governor: bool = True,
+                        battery: tuple[float, str] | None = None) -> dict[str, Any]:
     """The vehicle file contents (a dict) of a real car, with the shared ``DEFAULTS``.
 
     Parameters
@@ -502,6 +539,9 @@ def car_to_vehicle_data(spec: CarSpec, *, payload_kg: float = 0.0, governor: boo
     governor : bool
         Use the published top speed as the speed governor when the manufacturer
         documents it as electronically limited (``top_speed_governed == "yes"``).
+    battery : (float, str), optional
+        BMS pulse power [W] and how it was set, instead of the rule (published battery power;
+        with a published system power :func:`system_power_battery_w`; else :func:`battery_power_w`).
     """
     d = default
     curb = spec.mass_kg - DRIVER_MASS_KG if spec.mass_basis == "EU" else spec.mass_kg
@@ -528,8 +568,14 @@ def car_to_vehicle_data(spec: CarSpec, *, payload_kg: float = 0.0, governor: boo
     u_mean, u_full = _mean_ocv(chem, soc_min, soc_max)
     cap_ah = spec.usable_energy_wh / (ns * u_mean * (soc_max - soc_min))
     r0 = d("cell_specific_resistance_ohm_ah") / cap_ah
-    # BMS pulse power: published battery power, else the published (system) power at the shafts / 0.90
-    p_bat, p_bat_rule = battery_power_w(spec)
+    # BMS pulse power: published battery power; else, with a published system power, the battery limit at
+    # which the model's largest shaft power is that system power; else the motor power / 0.90
+    if battery is not None:
+        p_bat, p_bat_rule = battery
+    elif spec.battery_power_w is None and spec.system_power_w is not None:
+        p_bat, p_bat_rule = system_power_battery_w(spec)
+    else:
+        p_bat, p_bat_rule = battery_power_w(spec)
     pc = p_bat / ns  # per cell (one string)
     disc = u_full * u_full - 4.0 * r0 * pc
     i_pulse = (u_full - math.sqrt(disc)) / (2.0 * r0) if disc > 0 else u_full / (2.0 * r0)

@@ -1,0 +1,51 @@
+"""The battery limit of a converted dual-motor car holds its published system power at the shafts
+(validation/realcars.py ``system_power_battery_w``; docs/MODEL.md "Battery power of converted real cars")."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from bevtarget.sim.compile import compile_vehicle
+from bevtarget.sim.run import run_wot
+from bevtarget.validation import realcars
+
+
+@pytest.fixture(scope="module")
+def cars():
+    return {c.key: c for c in realcars.load_validation_cars()}
+
+
+def _max_shaft_w(v) -> float:
+    tr = run_wot(compile_vehicle(v), stop_speed_mps=1e9, dt_s=0.01, max_time_s=60.0).trace
+    return float((tr.steps("mech_power_front_w") + tr.steps("mech_power_rear_w")).max())
+
+
+@pytest.mark.parametrize("key", ["vw_id4_gtx_77", "skoda_enyaq_iv80x", "audi_etron_gt_quattro"])
+def test_battery_limited_car_gives_its_system_power(cars, key: str):
+    """Cars whose system power is below the sum of their motors': the battery limits, at exactly the
+    published figure (system power / 0.90 alone gave the ID.4 GTX 222 kW, the Enyaq iV 80x 200 kW)."""
+    spec = cars[key]
+    assert spec.system_power_w < spec.motor_power_w + spec.front_motor_power_w
+    shaft = _max_shaft_w(realcars.car_to_vehicle(spec))
+    assert shaft == pytest.approx(spec.system_power_w, rel=3e-3)
+    p_bat, rule = realcars.system_power_battery_w(spec)
+    assert "system power" in rule and p_bat > spec.system_power_w  # the battery feeds the losses too
+    assert realcars.car_to_vehicle_data(spec)["sources"]["battery"].endswith(rule)
+
+
+def test_published_battery_power_wins(cars):
+    spec = dataclasses.replace(cars["vw_id4_gtx_77"], battery_power_w=250_000.0,
+                               sources={**cars["vw_id4_gtx_77"].sources, "battery_power": "test"})
+    assert realcars.battery_power_w(spec) == (250_000.0, "published battery power (test)")
+    assert "published battery power (test)" in realcars.car_to_vehicle_data(spec)["sources"]["battery"]
+
+
+def test_single_motor_rule_unchanged(cars):
+    spec = cars["vw_id4_pro_performance_77"]
+    assert spec.system_power_w is None
+    p_bat, rule = realcars.battery_power_w(spec)
+    assert p_bat == pytest.approx(spec.motor_power_w / 0.90) and "/ 0.90" in rule
+    # the motor envelope binds first: the motor gives its rating, not the battery's
+    assert _max_shaft_w(realcars.car_to_vehicle(spec)) == pytest.approx(spec.motor_power_w, rel=3e-3)
