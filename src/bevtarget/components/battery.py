@@ -160,9 +160,16 @@ def solve_current(p, ocv, vrc, r0, power_w):
 
 @njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
 def rc_update(v, r, tau, i, dt):
+    """RC branch voltage after dt [s] at cell current i (exact for a constant current)."""
+    return rc_step(v, r, math.exp(-dt / tau), i)
+
+
+@njit(cache=True, fastmath=True, _nrt=False, error_model="numpy")
+def rc_step(v, r, k, i):
+    """``rc_update`` with its decay factor k = exp(-dt / tau) given (``simulate`` keeps k while tau stays
+    the same) [speed]; a branch without resistance carries no voltage."""
     if r <= 0.0:
         return 0.0
-    k = math.exp(-dt / tau)
     return v * k + r * i * (1.0 - k)
 
 

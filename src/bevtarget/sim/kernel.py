@@ -57,8 +57,8 @@ physics):
   without a lookup (``battery.cell_state``); exp(-dt/tau) of the RC branches is taken again only when
   tau changes; the slope's trigonometry once per grade (``road_loads_cs``, ``normal_loads_cs``,
   ``capability_cs``: the grade forms call them); a trace whose grade is 0 throughout skips the grade
-  lookup, and the reference speed at t + dt is reused as the next step's at t when the two times are
-  the same number; the idle drag of the ``fixed``/``capability`` split only where an axle idles; the
+  lookup (so its lookups are not among the clamped ones: nothing is held at an edge), and the reference
+  speed at t + dt is reused as the next step's at t when the two times are the same number; the idle drag of the ``fixed``/``capability`` split only where an axle idles; the
   top-speed scan ends past the lowest speed limit. Every figure of the full status of nine vehicles
   (the seven above, suv, sport) within 1e-11 relative of before (the collapsed maps round differently
   in the last bit); ``tests/sim/test_speed_equivalence.py``.
@@ -77,6 +77,7 @@ from bevtarget.components.battery import (
     current_limits,
     power_limits,
     pulse_update,
+    rc_step,
     rc_update,
     solve_current,
 )
@@ -981,19 +982,15 @@ def simulate(p, maps, mode, ref_time, ref_speed, ref_grade, dt, n_steps, v0, soc
             cnt[K_VLIM] += 1
         p_chem = ocv * i_cell * ncell
         p_bl = p_chem - v_cell * i_cell * ncell
-        # RC branches: exp(-dt/tau) again only when tau changed (a constant tau: once per run) [speed];
-        # the same update as components.battery.rc_update
+        # RC branches: exp(-dt/tau) again only when tau changed (a constant tau: once per run) [speed]
         if cap.tau1_s != tau1_last:
             tau1_last = cap.tau1_s
             k1 = math.exp(-dt / tau1_last)
-        v1 = 0.0 if cap.r1_ohm <= 0.0 else v1 * k1 + cap.r1_ohm * i_cell * (1.0 - k1)
-        if cap.r2_ohm <= 0.0:
-            v2 = 0.0
-        else:
-            if cap.tau2_s != tau2_last:
-                tau2_last = cap.tau2_s
-                k2 = math.exp(-dt / tau2_last)
-            v2 = v2 * k2 + cap.r2_ohm * i_cell * (1.0 - k2)
+        if cap.tau2_s != tau2_last:
+            tau2_last = cap.tau2_s
+            k2 = math.exp(-dt / tau2_last)
+        v1 = rc_step(v1, cap.r1_ohm, k1, i_cell)
+        v2 = rc_step(v2, cap.r2_ohm, k2, i_cell)
         soc -= i_cell * dt / (3600.0 * p[CAP_AH])
         if i_cell >= 0.0:
             pulse_used = pulse_update(pulse_used, i_cell, p[I_DIS_C], p[PULSE_S], dt)

@@ -56,6 +56,8 @@ from bevtarget.components.ocv import OCV_SHAPE, OCV_SOC
 from bevtarget.components.tire import radius_from_size
 from bevtarget.errors import InputError
 from bevtarget.procedures import epa, wltp
+from bevtarget.sim.compile import compile_vehicle
+from bevtarget.sim.run import run_wot
 from bevtarget.validation import cold
 from bevtarget.vehicle.load import parse_vehicle, with_overrides
 from bevtarget.vehicle.schema import SlipCurve, Vehicle
@@ -495,9 +497,6 @@ def system_power_battery_w(spec: CarSpec) -> tuple[float, str]:
     model's largest shaft power at full throttle (full battery, flat, to the top speed) equals it.
     Two fixed-point steps from ``battery_power_w`` (system power / 0.90): P_bat <- P_bat P_sys / P_shaft,max
     (the battery-to-shaft efficiency at that point is the model's own). Kept per car."""
-    from bevtarget.sim.compile import compile_vehicle
-    from bevtarget.sim.run import run_wot
-
     assert spec.system_power_w is not None
     key = repr(spec)
     hit = _SYSTEM_POWER_BATTERY.get(key)
@@ -516,6 +515,8 @@ def system_power_battery_w(spec: CarSpec) -> tuple[float, str]:
                   f"({spec.system_power_w / 1000:.0f} kW): {p_bat / 1000:.1f} kW (two fixed-point steps from the "
                   f"system power / 0.90)")
     _SYSTEM_POWER_BATTERY[key] = out
+    while len(_SYSTEM_POWER_BATTERY) > 64:  # bounded: a long session converting many cars
+        _SYSTEM_POWER_BATTERY.pop(next(iter(_SYSTEM_POWER_BATTERY)))
     return out
 
 
